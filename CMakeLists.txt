@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+project(btdmp VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# -O2 everywhere: the figures in docs/performance.md are for -O2, as embedded builds use.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "Release flags")
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(BTDMP_REAL "double" CACHE STRING "Runtime scalar type: double or float")
+set_property(CACHE BTDMP_REAL PROPERTY STRINGS double float)
+if(NOT BTDMP_REAL MATCHES "^(double|float)$")
+  message(FATAL_ERROR "BTDMP_REAL must be 'double' or 'float', not '${BTDMP_REAL}'")
+endif()
+option(BTDMP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BTDMP_RUNTIME_ONLY "Build only the runtime, its tests and benchmarks (no learner, no CLI)" OFF)
+
+include(cmake/BtdmpWarnings.cmake)
+if(BTDMP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+enable_testing()
+add_subdirectory(runtime)
+add_subdirectory(targets)
+add_subdirectory(tests)
+add_subdirectory(bench)

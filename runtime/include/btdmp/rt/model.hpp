@@ -1,0 +1,129 @@
+// The model: constant, index-based tables that describe one learned policy (behaviour tree,
+// conditions, action chains, DMPs). Generated code fills them; they are `const` so that they live
+// in flash on the MCU. Nothing here owns memory: a Model only points at tables.
+#pragma once
+
+#include <cstdint>
+
+#include "btdmp/rt/real.hpp"
+
+namespace btdmp::rt {
+
+enum class NodeKind : std::uint8_t {
+  Sequence,
+  Fallback,
+  Parallel,              // arg = success threshold M (of child_count N)
+  ReactiveSequence,
+  ReactiveFallback,
+  SequenceWithMemory,
+  Inverter,              // exactly one child
+  RetryUntilSuccessful,  // exactly one child, arg = attempts n
+  Timeout,               // exactly one child, arg = milliseconds
+  Condition,             // leaf, arg = index into Model::conditions
+  Action,                // leaf, arg = index into Model::actions
+};
+
+// One node of the tree. Nodes are stored breadth-first so that the children of a node are the
+// contiguous range [first_child, first_child + child_count); node 0 is the root.
+struct Node {
+  NodeKind kind;
+  std::uint16_t first_child;
+  std::uint16_t child_count;
+  std::uint32_t arg;
+};
+
+enum class CompareOp : std::uint8_t {
+  IsTrue,   // boolean feature: true when the feature value is > 0.5
+  LessEq,   // numeric feature <= threshold
+  Greater,  // numeric feature > threshold
+};
+
+struct ConditionSpec {
+  std::uint16_t feature;  // index into the controller's feature vector
+  CompareOp op;
+  real threshold;         // unused for IsTrue
+};
+
+// An Action plays a chain of DMPs in order: Model::action_dmps[first, first + count).
+struct ActionSpec {
+  std::uint16_t first;
+  std::uint16_t count;
+};
+
+// One discrete DMP (DESIGN.md): pos_dims position dimensions plus, when has_orientation, a
+// unit-quaternion orientation on the log error to the goal, all driven by one phase.
+// Offsets index Model::params:
+//   goal_offset:   pos_dims goal positions, then (if has_orientation) qw, qx, qy, qz
+//   basis_offset:  n_basis centres c_i (non-increasing, in (0, 1]), then n_basis widths h_i > 0
+//   weight_offset: n_basis weights per position dimension, then 3 x n_basis orientation weights
+struct DmpSpec {
+  std::uint8_t pos_dims;
+  bool has_orientation;
+  std::uint16_t n_basis;
+  real alpha;  // canonical system: tau ds/dt = -alpha s
+  real k;      // spring constant K; damping D = 2 sqrt(K)
+  real tau;    // temporal scaling (the demonstrated duration, s)
+  std::uint32_t goal_offset;
+  std::uint32_t basis_offset;
+  std::uint32_t weight_offset;
+};
+
+struct Model {
+  const Node* nodes;
+  std::uint16_t node_count;
+  const ConditionSpec* conditions;
+  std::uint16_t condition_count;
+  const ActionSpec* actions;
+  std::uint16_t action_count;
+  const std::uint16_t* action_dmps;
+  std::uint16_t action_dmp_count;
+  const DmpSpec* dmps;
+  std::uint16_t dmp_count;
+  const real* params;
+  std::uint32_t param_count;
+  std::uint16_t feature_count;  // length of the feature vector conditions read
+  std::uint64_t hash;           // identifies the model the tables were generated from
+};
+
+inline constexpr std::uint8_t kMaxPosDims = 8;    // position dimensions a commanded pose may carry
+inline constexpr std::uint16_t kMaxFeatures = 64;  // condition features a controller reads
+
+// What a controller's storage can hold; fixed at compile time (generated code emits the exact
+// figures a model needs).
+struct Capacity {
+  std::uint16_t nodes;
+  std::uint16_t basis;     // largest n_basis of any DMP
+  std::uint8_t pos_dims;   // largest pos_dims of any DMP
+  std::uint16_t features;  // largest feature vector
+  std::uint16_t trace;     // trace ring-buffer events
+  std::uint8_t depth;      // deepest node nesting (root = 1)
+};
+
+enum class ModelError : std::uint8_t {
+  Ok = 0,
+  NullTable,               // a table pointer is null while its count is non-zero
+  EmptyTree,               // no nodes
+  CapacityExceeded,        // node count, depth, basis, dims or features beyond the Capacity
+  ChildOutOfRange,         // a child range runs past the node table
+  NotATree,                // a node is the child of none or of several, or precedes its parent
+  BadArity,                // decorator without exactly one child, leaf with children, empty composite
+  BadParallelThreshold,    // M = 0 or M > N
+  UnknownCondition,        // Condition arg out of range
+  UnknownAction,           // Action arg out of range
+  UnknownDmp,              // action chain references a DMP id out of range, or is empty
+  UnknownFeature,          // condition reads a feature beyond feature_count
+  ParamOutOfRange,         // DMP table offsets run past params
+  NonFiniteParam,          // NaN or Inf in a weight, centre, width, goal or constant
+  BadDmpConstant,          // alpha, K, tau not > 0, n_basis == 0, or no dimension at all
+  BadBasis,                // centres not non-increasing in (0,1], or a width <= 0
+  NonUnitQuaternionGoal,   // |q_goal| differs from 1 by more than 1e-3
+  MixedPoses,              // the DMPs do not all command the same pose (pos_dims, orientation)
+};
+
+// Checks every invariant the executor relies on, so that the cycle itself never needs to.
+ModelError validate(const Model& model, const Capacity& capacity);
+
+// A short, stable, static description of an error ("child index out of range", ...).
+const char* to_string(ModelError error);
+
+}  // namespace btdmp::rt

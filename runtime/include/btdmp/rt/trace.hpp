@@ -1,0 +1,62 @@
+// Fixed-size ring buffer of runtime events (node status changes, action switches, faults) that host
+// tools dump after a run. Writing never fails: when full, the oldest event is overwritten and
+// `dropped` counts it.
+#pragma once
+
+#include <cstdint>
+
+namespace btdmp::rt {
+
+enum class TraceKind : std::uint8_t {
+  NodeStatus,    // id = node index, value = new Status
+  ActionSwitch,  // id = action index now playing (0xFFFF = none), value = DMP index within chain
+  Fault,         // id = 0, value = FaultCode
+};
+
+struct TraceEvent {
+  std::uint32_t cycle;
+  TraceKind kind;
+  std::uint8_t value;
+  std::uint16_t id;
+};
+
+// A view over caller-owned storage; Trace<N> below owns the storage.
+struct TraceLog {
+  TraceEvent* events;
+  std::uint16_t capacity;
+  std::uint16_t next;     // slot the next event goes to
+  std::uint16_t size;     // events held (<= capacity)
+  std::uint32_t dropped;  // events overwritten since the last clear
+
+  void push(const TraceEvent& event) {
+    if (capacity == 0) return;
+    events[next] = event;
+    next = static_cast<std::uint16_t>(next + 1 == capacity ? 0 : next + 1);
+    if (size < capacity) {
+      ++size;
+    } else {
+      ++dropped;
+    }
+  }
+  // i = 0 is the oldest event held.
+  const TraceEvent& at(std::uint16_t i) const {
+    const std::uint32_t first = size < capacity ? 0u : next;
+    return events[(first + i) % capacity];
+  }
+  void clear() {
+    next = 0;
+    size = 0;
+    dropped = 0;
+  }
+};
+
+template <std::uint16_t N>
+struct Trace {
+  TraceEvent storage[N > 0 ? N : 1];
+  TraceLog log{storage, N, 0, 0, 0};
+  Trace() = default;
+  Trace(const Trace&) = delete;
+  Trace& operator=(const Trace&) = delete;
+};
+
+}  // namespace btdmp::rt

@@ -1,0 +1,353 @@
+// Behaviour-tree executor: a tight recursive interpreter over the constant node table.
+//
+// One rule keeps the per-node state small: a node ticked while its status is not Running starts
+// afresh (re-initialises its cursor/counter). Completed statuses (Success/Failure) therefore need
+// no reset to Idle for correctness; composites still reset their children on completion, as
+// BehaviorTree.CPP does, so that the trace shows the same life cycle. docs/bt-semantics.md has the
+// semantics table per node kind and the motion-slot protocol.
+#include "btdmp/rt/bt.hpp"
+
+namespace btdmp::rt {
+namespace {
+
+constexpr Status opposite(Status s) {
+  return s == Status::Success ? Status::Failure : Status::Success;
+}
+
+class Executor {
+ public:
+  Executor(const Model& model, NodeState* states, const TickContext& ctx)
+      : nodes_(model.nodes), conditions_(model.conditions), states_(states), ctx_(ctx) {}
+
+  // Leaves, the bulk of a tree, are evaluated inline in their parent's loop; only composites
+  // and decorators pay for a call (and its register saves).
+  [[gnu::always_inline]] Status tick(std::uint32_t id) {
+    const Node& n = nodes_[id];
+    Status s = Status::Failure;
+    if (n.kind == NodeKind::Action) {
+      s = action(id, n, states_[id]);
+    } else if (n.kind == NodeKind::Condition) {
+      s = condition(n);
+    } else {
+      return tick_inner(id);
+    }
+    set(id, s);
+    return s;
+  }
+
+  // Running -> Idle, recursively: children first, then the node itself. An Action gives the
+  // motion slot back if the slot still carries its request.
+  void halt_node(std::uint32_t id) {
+    const Node& n = nodes_[id];
+    if (n.kind == NodeKind::Action) {
+      release(states_[id]);
+    } else {
+      reset_range(n.first_child, n.first_child + n.child_count);
+    }
+    set(id, Status::Idle);
+  }
+
+  // Every node to Idle without recursion (the table is flat); used by the public halt().
+  void halt_all(std::uint32_t node_count) {
+    for (std::uint32_t id = 0; id < node_count; ++id) {
+      if (nodes_[id].kind == NodeKind::Action && states_[id].status == Status::Running) {
+        release(states_[id]);
+      }
+      set(id, Status::Idle);
+    }
+    if (ctx_.slot != nullptr) {
+      ctx_.slot->requested = kNoAction;
+    }
+  }
+
+ private:
+  // Composites and decorators. The dispatcher tail-calls one small function per kind, so each
+  // recursion level saves only the registers its own kind needs.
+  [[gnu::noinline]] Status tick_inner(std::uint32_t id) {
+    switch (nodes_[id].kind) {
+      case NodeKind::Sequence:
+        return ordered(id, Status::Failure);
+      case NodeKind::Fallback:
+        return ordered(id, Status::Success);
+      case NodeKind::Parallel:
+        return parallel(id);
+      case NodeKind::ReactiveSequence:
+        return reactive(id, Status::Failure);
+      case NodeKind::ReactiveFallback:
+        return reactive(id, Status::Success);
+      case NodeKind::SequenceWithMemory:
+        return sequence_with_memory(id);
+      case NodeKind::Inverter:
+        return inverter(id);
+      case NodeKind::RetryUntilSuccessful:
+        return retry(id);
+      case NodeKind::Timeout:
+        return timeout(id);
+      case NodeKind::Condition:
+      case NodeKind::Action:
+        break;  // leaves: handled by tick()
+    }
+    return Status::Failure;
+  }
+
+  // Stores the status a tick produced and returns it.
+  Status done(std::uint32_t id, Status s) {
+    set(id, s);
+    return s;
+  }
+
+  void set(std::uint32_t id, Status s) {
+    NodeState& st = states_[id];
+    if (st.status == s) {
+      return;
+    }
+    st.status = s;
+    if (ctx_.trace != nullptr) {
+      ctx_.trace->push({ctx_.cycle, TraceKind::NodeStatus, static_cast<std::uint8_t>(s),
+                        static_cast<std::uint16_t>(id)});
+    }
+  }
+
+  // BehaviorTree.CPP's resetChildren(): halt Running children, set completed ones to Idle.
+  void reset_range(std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t c = begin; c < end; ++c) {
+      if (states_[c].status == Status::Running) {
+        halt_node(c);
+      } else {
+        set(c, Status::Idle);
+      }
+    }
+  }
+  void reset_children(const Node& n) { reset_range(n.first_child, n.first_child + n.child_count); }
+
+  void release(const NodeState& st) {
+    ActionSlot* slot = ctx_.slot;
+    if (slot != nullptr && slot->request_seq == st.counter) {
+      slot->requested = kNoAction;
+    }
+  }
+
+  // Sequence (stop = Failure) and Fallback (stop = Success): resume at the Running child; a child
+  // returning `stop` ends the node with `stop`, all children done ends it with the opposite.
+  [[gnu::noinline]] Status ordered(std::uint32_t id, Status stop) {
+    const Node& n = nodes_[id];
+    NodeState& st = states_[id];
+    std::uint32_t k = st.status == Status::Running ? st.cursor : 0u;
+    for (; k < n.child_count; ++k) {
+      const Status s = tick(n.first_child + k);
+      if (s == Status::Running) {
+        st.cursor = static_cast<std::uint16_t>(k);
+        return done(id, Status::Running);
+      }
+      if (s == stop) {
+        // Children after k were not ticked in this activation: they are Idle already.
+        reset_range(n.first_child, n.first_child + k + 1);
+        return done(id, stop);
+      }
+    }
+    reset_children(n);
+    return done(id, opposite(stop));
+  }
+
+  // ReactiveSequence / ReactiveFallback: every tick restarts at child 0. At most one child is
+  // Running, the one at `cursor`; when another child becomes Running, that one is halted. (A
+  // stale cursor is harmless: the child it names is Running only within the same activation.)
+  [[gnu::noinline]] Status reactive(std::uint32_t id, Status stop) {
+    const Node& n = nodes_[id];
+    NodeState& st = states_[id];
+    for (std::uint32_t k = 0; k < n.child_count; ++k) {
+      const Status s = tick(n.first_child + k);
+      if (s == Status::Running) {
+        if (st.cursor != k) {
+          const std::uint32_t old = n.first_child + st.cursor;
+          if (states_[old].status == Status::Running) {
+            halt_node(old);
+          }
+        }
+        st.cursor = static_cast<std::uint16_t>(k);
+        return done(id, Status::Running);
+      }
+      if (s == stop) {
+        reset_children(n);
+        return done(id, stop);
+      }
+    }
+    reset_children(n);
+    return done(id, opposite(stop));
+  }
+
+  // Like Sequence, but the cursor survives a Failure (and a halt): the next activation resumes
+  // at the child that failed; succeeded children are not ticked again. Cleared on Success only.
+  [[gnu::noinline]] Status sequence_with_memory(std::uint32_t id) {
+    const Node& n = nodes_[id];
+    NodeState& st = states_[id];
+    for (std::uint32_t k = st.cursor; k < n.child_count; ++k) {
+      const Status s = tick(n.first_child + k);
+      if (s == Status::Running || s == Status::Failure) {
+        st.cursor = static_cast<std::uint16_t>(k);
+        if (s == Status::Failure) {
+          reset_range(n.first_child + k, n.first_child + n.child_count);
+        }
+        return done(id, s);
+      }
+    }
+    st.cursor = 0;
+    reset_children(n);
+    return done(id, Status::Success);
+  }
+
+  // Parallel: every not-yet-completed child is ticked; completed children keep their status (and
+  // are skipped) until the node completes. counter = successes | failures << 16.
+  [[gnu::noinline]] Status parallel(std::uint32_t id) {
+    const Node& n = nodes_[id];
+    NodeState& st = states_[id];
+    if (st.status != Status::Running) {
+      st.counter = 0;
+    }
+    std::uint32_t successes = st.counter & 0xFFFFu;
+    std::uint32_t failures = st.counter >> 16;
+    const std::uint32_t needed = n.arg;
+    const std::uint32_t tolerated = n.child_count - needed;  // failures > tolerated: hopeless
+    for (std::uint32_t k = 0; k < n.child_count; ++k) {
+      const std::uint32_t c = n.first_child + k;
+      const Status prev = states_[c].status;
+      if (prev == Status::Success || prev == Status::Failure) {
+        continue;
+      }
+      const Status s = tick(c);
+      if (s == Status::Running) {
+        continue;
+      }
+      if (s == Status::Success) {
+        ++successes;
+      } else {
+        ++failures;
+      }
+      if (successes >= needed || failures > tolerated) {
+        reset_children(n);
+        return done(id, successes >= needed ? Status::Success : Status::Failure);
+      }
+    }
+    st.counter = successes | (failures << 16);
+    return done(id, Status::Running);
+  }
+
+  [[gnu::noinline]] Status inverter(std::uint32_t id) {
+    const Node& n = nodes_[id];
+    const Status s = tick(n.first_child);
+    if (s == Status::Running) {
+      return done(id, s);
+    }
+    set(n.first_child, Status::Idle);
+    return done(id, opposite(s));
+  }
+
+  // A failed attempt resets the child and returns Running: the next attempt is the next tick,
+  // so that no node is ticked twice in one tick. counter = attempts that failed.
+  [[gnu::noinline]] Status retry(std::uint32_t id) {
+    const Node& n = nodes_[id];
+    NodeState& st = states_[id];
+    if (st.status != Status::Running) {
+      st.counter = 0;
+    }
+    const Status s = tick(n.first_child);
+    if (s == Status::Running) {
+      return done(id, s);
+    }
+    set(n.first_child, Status::Idle);
+    if (s == Status::Success) {
+      return done(id, s);
+    }
+    ++st.counter;
+    return done(id, st.counter >= n.arg ? Status::Failure : Status::Running);
+  }
+
+  // counter = now_ms when the activation started; arg = 0 means no deadline (as BT.CPP).
+  // Unsigned subtraction keeps the comparison right across the 2^32 ms wrap-around.
+  [[gnu::noinline]] Status timeout(std::uint32_t id) {
+    const Node& n = nodes_[id];
+    NodeState& st = states_[id];
+    if (st.status != Status::Running) {
+      st.counter = ctx_.now_ms;
+    } else if (n.arg != 0 && ctx_.now_ms - st.counter >= n.arg) {
+      if (states_[n.first_child].status == Status::Running) {
+        halt_node(n.first_child);
+      }
+      return done(id, Status::Failure);
+    }
+    const Status s = tick(n.first_child);
+    if (s != Status::Running) {
+      set(n.first_child, Status::Idle);
+    }
+    return done(id, s);
+  }
+
+  Status condition(const Node& n) const {
+    const ConditionSpec& c = conditions_[n.arg];
+    const real v = ctx_.features[c.feature];
+    bool holds = false;  // NaN compares false everywhere: every condition on it fails
+    switch (c.op) {
+      case CompareOp::IsTrue:
+        holds = v > real(0.5);
+        break;
+      case CompareOp::LessEq:
+        holds = v <= c.threshold;
+        break;
+      case CompareOp::Greater:
+        holds = v > c.threshold;
+        break;
+    }
+    return holds ? Status::Success : Status::Failure;
+  }
+
+  // The motion-slot protocol (docs/bt-semantics.md): counter = request_seq of this activation.
+  Status action(std::uint32_t id, const Node& n, NodeState& st) const {
+    ActionSlot* slot = ctx_.slot;
+    if (slot == nullptr) {
+      return Status::Failure;
+    }
+    const auto a = static_cast<std::uint16_t>(n.arg);
+    if (st.status != Status::Running) {
+      slot->requested = a;
+      slot->node = static_cast<std::uint16_t>(id);
+      slot->request_seq = static_cast<std::uint16_t>(slot->request_seq + 1);
+      st.counter = slot->request_seq;
+      return Status::Running;
+    }
+    if (slot->requested != a || slot->request_seq != st.counter) {
+      return Status::Failure;
+    }
+    if (slot->active_seq != st.counter) {
+      return Status::Running;  // not started yet
+    }
+    const Status p = slot->progress;
+    if (p != Status::Success && p != Status::Failure) {
+      return Status::Running;
+    }
+    slot->requested = kNoAction;
+    return p;
+  }
+
+  const Node* nodes_;
+  const ConditionSpec* conditions_;
+  NodeState* states_;
+  const TickContext& ctx_;
+};
+
+}  // namespace
+
+Status tick(const Model& model, NodeState* states, const TickContext& ctx) {
+  return Executor(model, states, ctx).tick(0);
+}
+
+void halt(const Model& model, NodeState* states, const TickContext& ctx) {
+  Executor(model, states, ctx).halt_all(model.node_count);
+}
+
+void reset(const Model& model, NodeState* states) {
+  for (std::uint32_t id = 0; id < model.node_count; ++id) {
+    states[id] = NodeState{};
+  }
+}
+
+}  // namespace btdmp::rt

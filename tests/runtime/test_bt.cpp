@@ -1,0 +1,331 @@
+// Hand-computed tick tables for every node kind of the behaviour-tree executor.
+//
+// Every table row is one controller cycle: set the features, optionally let the playing chain end
+// ('S'/'F'), tick, let the motion layer start what was requested. Expected strings list every
+// node's status after the tick, node 0 first (I Idle, R Running, S Success, F Failure); they were
+// worked out by hand from docs/bt-semantics.md. Cn reads feature n (true when > 0.5); An is
+// action n. Trees are breadth-first node tables, as generated code emits them.
+#include <limits>
+#include <utility>
+
+#include "test_bt_rig.hpp"
+
+namespace bt_test {
+namespace {
+
+constexpr Node seq(std::uint16_t first, std::uint16_t count) {
+  return {NodeKind::Sequence, first, count, 0};
+}
+constexpr Node node(NodeKind kind, std::uint16_t first, std::uint16_t count, std::uint32_t arg) {
+  return {kind, first, count, arg};
+}
+constexpr Node cond(std::uint32_t c) {
+  return {NodeKind::Condition, 0, 0, c};
+}
+constexpr Node act(std::uint32_t a) {
+  return {NodeKind::Action, 0, 0, a};
+}
+
+TEST_CASE("Sequence resumes at the running child and resets its children when done", "[bt]") {
+  // 0 Sequence[1 C0, 2 A0, 3 A1]
+  const Node tree[] = {seq(1, 3), cond(0), act(0), act(1)};
+  Rig rig(tree);
+  const Row rows[] = {
+      {"1", '.', "RSRI", 0, 0},    // C0 holds, A0 requested and started
+      {"0", '.', "RSRI", 0, -1},   // C0 is not re-checked: resume at A0
+      {"0", 'S', "RSSR", 1, 1},    // A0 done (slot released), A1 requested in the same tick
+      {"0", 'S', "SIII", -1, -1},  // all done: children reset, slot free
+      {"0", '.', "FIII", -1, -1},  // fresh start: C0 fails, children reset
+      {"1", '.', "RSRI", 0, 0},    // fresh start again
+      {"1", 'F', "FIII", -1, -1},  // the chain failed: the Sequence fails
+  };
+  rig.run(rows);
+}
+
+TEST_CASE("Fallback resumes at the running child and succeeds with the first success", "[bt]") {
+  // 0 Fallback[1 C0, 2 C1, 3 A0]
+  const Node tree[] = {node(NodeKind::Fallback, 1, 3, 0), cond(0), cond(1), act(0)};
+  Rig rig(tree);
+  const Row rows[] = {
+      {"00", '.', "RFFR", 0, 0},    // both conditions fail, A0 runs
+      {"10", '.', "RFFR", 0, -1},   // not reactive: C0 is not re-checked
+      {"10", 'S', "SIII", -1, -1},  // A0 succeeds: Fallback succeeds, children reset
+      {"10", '.', "SIII", -1, -1},  // fresh: C0 holds at once
+      {"00", '.', "RFFR", 0, 0},   {"00", 'F', "FIII", -1, -1},  // every child failed
+  };
+  rig.run(rows);
+}
+
+TEST_CASE("ReactiveSequence re-checks its conditions and halts the running action", "[bt]") {
+  // 0 ReactiveSequence[1 C0, 2 C1, 3 A0]
+  const Node tree[] = {node(NodeKind::ReactiveSequence, 1, 3, 0), cond(0), cond(1), act(0)};
+  Rig rig(tree);
+  const Row rows[] = {
+      {"11", '.', "RSSR", 0, 0},
+      {"11", '.', "RSSR", 0, -1},   // conditions ticked again, A0 keeps running
+      {"10", '.', "FIII", -1, -1},  // C1 fails: A0 halted, slot released
+      {"11", '.', "RSSR", 0, 0},    // A0 starts afresh (new request)
+      {"01", '.', "FIII", -1, -1},  // C0 fails: C1 not ticked, A0 halted
+      {"11", '.', "RSSR", 0, 0},
+      {"11", 'S', "SIII", -1, -1},  // A0 done: the sequence succeeds
+  };
+  rig.run(rows);
+}
+
+TEST_CASE("ReactiveSequence re-ticks a completed action (BehaviorTree.CPP semantics)", "[bt]") {
+  // 0 ReactiveSequence[1 A0, 2 A1]: every tick restarts at child 0, so a finished A0 starts again
+  // and takes the slot over from A1, which is halted without releasing the slot it lost.
+  const Node tree[] = {node(NodeKind::ReactiveSequence, 1, 2, 0), act(0), act(1)};
+  Rig rig(tree);
+  const Row rows[] = {
+      {"", '.', "RRI", 0, 0},
+      {"", 'S', "RSR", 1, 1},  // A0 done, A1 requested
+      {"", '.', "RRI", 0, 0},  // A0 restarted: A1 halted, slot keeps A0's request
+  };
+  rig.run(rows);
+}
+
+TEST_CASE("ReactiveFallback switches to a higher-priority branch and halts the lower one", "[bt]") {
+  // 0 ReactiveFallback[1 Sequence, 2 A1]; 1 Sequence[3 C0, 4 A0]
+  const Node tree[] = {node(NodeKind::ReactiveFallback, 1, 2, 0), seq(3, 2), act(1), cond(0),
+                       act(0)};
+  Rig rig(tree);
+  const Row rows[] = {
+      {"0", '.', "RFRII", 1, 1},    // branch 0 fails on C0, A1 runs
+      {"0", '.', "RFRII", 1, -1},   // branch 0 re-tried every tick
+      {"1", '.', "RRISR", 0, 0},    // C0 holds: A0 takes the slot over, A1 halted
+      {"1", 'S', "SIIII", -1, -1},  // A0 done: branch 0 succeeds, so does the root
+      {"0", '.', "RFRII", 1, 1},
+  };
+  rig.run(rows);
+}
+
+TEST_CASE("ReactiveFallback success of an earlier child halts the running action", "[bt]") {
+  // 0 ReactiveFallback[1 C0, 2 A0]
+  const Node tree[] = {node(NodeKind::ReactiveFallback, 1, 2, 0), cond(0), act(0)};
+  Rig rig(tree);
+  const Row rows[] = {
+      {"0", '.', "RFR", 0, 0},
+      {"0", '.', "RFR", 0, -1},
+      {"1", '.', "SII", -1, -1},  // C0 holds: A0 halted and the slot released
+      {"0", '.', "RFR", 0, 0},
+  };
+  rig.run(rows);
+}
+
+TEST_CASE("SequenceWithMemory does not re-tick succeeded children after a failure", "[bt]") {
+  // 0 SequenceWithMemory[1 A0, 2 C0, 3 A1]
+  const Node tree[] = {node(NodeKind::SequenceWithMemory, 1, 3, 0), act(0), cond(0), act(1)};
+  Rig rig(tree);
+  const Row rows[] = {
+      {"0", '.', "RRII", 0, 0},
+      {"0", 'S', "FSII", -1, -1},  // A0 done, C0 fails: cursor stays at C0, A0 keeps Success
+      {"0", '.', "FSII", -1, -1},  // resumes at C0: A0 is not started again
+      {"1", '.', "RSSR", 1, 1},
+      {"1", 'S', "SIII", -1, -1},  // done: memory cleared, children reset
+      {"1", '.', "RRII", 0, 0},    // next activation starts at A0 again
+  };
+  rig.run(rows);
+
+  SECTION("a plain Sequence in the same situation starts over") {
+    const Node plain[] = {seq(1, 3), act(0), cond(0), act(1)};
+    Rig p(plain);
+    const Row plain_rows[] = {
+        {"0", '.', "RRII", 0, 0},
+        {"0", 'S', "FIII", -1, -1},
+        {"0", '.', "RRII", 0, 0},  // A0 played again
+    };
+    p.run(plain_rows);
+  }
+}
+
+// 0 Parallel(M = 2 of 3)[1 Retry(5), 2 Retry(5), 3 A0]; 4 C0 under 1, 5 C1 under 2. A Retry over
+// a failing condition stays Running (it retries next tick), which gives Running children without
+// competing for the single motion slot.
+constexpr Node kParallelTree[] = {node(NodeKind::Parallel, 1, 3, 2),
+                                  node(NodeKind::RetryUntilSuccessful, 4, 1, 5),
+                                  node(NodeKind::RetryUntilSuccessful, 5, 1, 5),
+                                  act(0),
+                                  cond(0),
+                                  cond(1)};
+
+TEST_CASE("Parallel succeeds once M children succeeded and halts the rest", "[bt]") {
+  Rig rig(kParallelTree);
+  const Row rows[] = {
+      {"00", '.', "RRRRII", 0, 0},
+      {"10", '.', "RSRRII", 0, -1},   // child 1 succeeded (1 of 2)
+      {"01", '.', "SIIIII", -1, -1},  // child 1 not re-ticked; child 2 makes 2: A0 halted
+  };
+  rig.run(rows);
+}
+
+TEST_CASE("Parallel counts an action's success and halts the remaining children", "[bt]") {
+  Rig rig(kParallelTree);
+  const Row rows[] = {
+      {"00", '.', "RRRRII", 0, 0},
+      {"00", 'S', "RRRSII", -1, -1},  // A0 done: 1 of 2
+      {"01", '.', "SIIIII", -1, -1},  // child 2 succeeds; child 1 (Running) halted
+  };
+  rig.run(rows);
+}
+
+TEST_CASE("Parallel fails once M successes became impossible", "[bt]") {
+  Rig rig(kParallelTree);
+  const Row rows[] = {
+      {"00", '.', "RRRRII", 0, 0},    // both retries: attempt 1 failed
+      {"00", 'F', "RRRFII", -1, -1},  // A0 failed: 1 failure, N - M = 1 tolerated
+      {"00", '.', "RRRFII", -1, -1},  // attempt 3; A0 is not re-ticked
+      {"00", '.', "RRRFII", -1, -1},  // attempt 4
+      {"00", '.', "FIIIII", -1, -1},  // child 1's 5th attempt fails: 2 failures, child 2 halted
+  };
+  rig.run(rows);
+}
+
+TEST_CASE("Parallel does not re-tick completed children", "[bt]") {
+  // 0 Parallel(M = 1 of 2)[1 C0, 2 A0]: C0 failing once is tolerated and never re-checked.
+  const Node tree[] = {node(NodeKind::Parallel, 1, 2, 1), cond(0), act(0)};
+  Rig rig(tree);
+  const Row rows[] = {
+      {"0", '.', "RFR", 0, 0},
+      {"1", '.', "RFR", 0, -1},
+      {"1", 'S', "SII", -1, -1},
+  };
+  rig.run(rows);
+}
+
+TEST_CASE("Parallel stops ticking once the outcome is decided", "[bt]") {
+  // 0 Parallel(M = 3 of 3)[1 C0, 2 C1, 3 C2]
+  const Node tree[] = {node(NodeKind::Parallel, 1, 3, 3), cond(0), cond(1), cond(2)};
+  Rig rig(tree);
+  const Row rows[] = {
+      {"111", '.', "SIII", -1, -1},
+      {"101", '.', "FIII", -1, -1},
+  };
+  rig.run(rows);
+  // The trace of the second tick shows C2 (node 3) was never ticked: C1's failure decided it.
+  const std::vector<TraceEvent> ev = rig.events();
+  std::vector<std::pair<int, char>> second;
+  for (const TraceEvent& e : ev) {
+    if (e.cycle == 1) {
+      second.emplace_back(e.id, to_char(static_cast<Status>(e.value)));
+    }
+  }
+  const std::vector<std::pair<int, char>> expected = {
+      {1, 'S'}, {2, 'F'}, {1, 'I'}, {2, 'I'}, {0, 'F'}};
+  CHECK(second == expected);
+}
+
+TEST_CASE("Inverter swaps Success and Failure and passes Running", "[bt]") {
+  SECTION("over an action") {
+    const Node tree[] = {node(NodeKind::Inverter, 1, 1, 0), act(0)};
+    Rig rig(tree);
+    const Row rows[] = {
+        {"", '.', "RR", 0, 0},
+        {"", 'S', "FI", -1, -1},
+        {"", '.', "RR", 0, 0},
+        {"", 'F', "SI", -1, -1},
+    };
+    rig.run(rows);
+  }
+  SECTION("over a condition") {
+    const Node tree[] = {node(NodeKind::Inverter, 1, 1, 0), cond(0)};
+    Rig rig(tree);
+    const Row rows[] = {
+        {"1", '.', "FI", -1, -1},
+        {"0", '.', "SI", -1, -1},
+    };
+    rig.run(rows);
+  }
+}
+
+TEST_CASE("RetryUntilSuccessful makes n attempts, one per tick, then fails", "[bt]") {
+  // 0 Retry(3)[1 Sequence[2 C0, 3 A0]]
+  const Node tree[] = {node(NodeKind::RetryUntilSuccessful, 1, 1, 3), seq(2, 2), cond(0), act(0)};
+  Rig rig(tree);
+  const Row rows[] = {
+      {"1", '.', "RRSR", 0, 0},    // attempt 1 running
+      {"1", 'F', "RIII", -1, -1},  // attempt 1 failed: child reset, retried next tick
+      {"0", '.', "RIII", -1, -1},  // attempt 2 fails on C0
+      {"0", '.', "FIII", -1, -1},  // attempt 3 fails: give up
+      {"1", '.', "RRSR", 0, 0},    // a fresh activation has 3 attempts again
+      {"1", 'S', "SIII", -1, -1},
+  };
+  rig.run(rows);
+
+  SECTION("success on a later attempt; the count restarts with the next activation") {
+    const Node simple[] = {node(NodeKind::RetryUntilSuccessful, 1, 1, 3), cond(0)};
+    Rig r(simple);
+    const Row simple_rows[] = {
+        {"0", '.', "RI", -1, -1}, {"1", '.', "SI", -1, -1}, {"0", '.', "RI", -1, -1},
+        {"0", '.', "RI", -1, -1}, {"0", '.', "FI", -1, -1},
+    };
+    r.run(simple_rows);
+  }
+}
+
+// 0 Timeout(30 ms)[1 Sequence[2 A0, 3 A1]]; the rig ticks every 10 ms.
+constexpr Node kTimeoutTree[] = {node(NodeKind::Timeout, 1, 1, 30), seq(2, 2), act(0), act(1)};
+constexpr Row kTimeoutRows[] = {
+    {"", '.', "RRRI", 0, 0},    // t = 0: deadline t = 30
+    {"", 'S', "RRSR", 1, 1},    // t = 10
+    {"", '.', "RRSR", 1, -1},   // t = 20
+    {"", '.', "FIII", -1, -1},  // t = 30: expired, the subtree halted, A1's slot released
+    {"", '.', "RRRI", 0, 0},    // t = 40: fresh activation, deadline t = 70
+    {"", 'S', "RRSR", 1, 1},    // t = 50
+    {"", 'S', "SIII", -1, -1},  // t = 60: done in time
+};
+
+TEST_CASE("Timeout fails after its milliseconds and halts its child", "[bt]") {
+  Rig rig(kTimeoutTree);
+  rig.run(kTimeoutRows);
+}
+
+TEST_CASE("Timeout works across the 2^32 ms clock wrap", "[bt]") {
+  Rig rig(kTimeoutTree);
+  rig.now_ms = 0xFFFFFFFFu - 14u;  // the third tick wraps past zero
+  rig.run(kTimeoutRows);
+}
+
+TEST_CASE("Timeout of 0 ms never expires (as in BehaviorTree.CPP)", "[bt]") {
+  const Node tree[] = {node(NodeKind::Timeout, 1, 1, 0), act(0)};
+  Rig rig(tree);
+  rig.set_features("");
+  CHECK(rig.step() == Status::Running);
+  for (int i = 0; i < 100; ++i) {
+    REQUIRE(rig.step() == Status::Running);
+  }
+  rig.finish(Status::Success);
+  CHECK(rig.step() == Status::Success);
+}
+
+TEST_CASE("Condition compares its feature", "[bt]") {
+  const ConditionSpec conditions[] = {{0, CompareOp::IsTrue, real(0)},
+                                      {1, CompareOp::LessEq, real(0.25)},
+                                      {1, CompareOp::Greater, real(0.25)}};
+  const real nan = std::numeric_limits<real>::quiet_NaN();
+  struct Case {
+    std::uint32_t condition;
+    real value;
+    Status expected;
+  };
+  const Case cases[] = {
+      {0, real(1), Status::Success},    {0, real(0.51), Status::Success},
+      {0, real(0.5), Status::Failure},  {0, real(0), Status::Failure},
+      {0, real(-3), Status::Failure},   {0, nan, Status::Failure},
+      {1, real(-1), Status::Success},   {1, real(0.25), Status::Success},
+      {1, real(0.26), Status::Failure}, {1, nan, Status::Failure},
+      {2, real(0.25), Status::Failure}, {2, real(0.26), Status::Success},
+      {2, real(-1), Status::Failure},   {2, nan, Status::Failure},
+  };
+  for (const Case& c : cases) {
+    INFO("condition " << c.condition << ", value " << c.value);
+    const Node tree[] = {cond(c.condition)};
+    Rig rig(tree, conditions, 3);
+    rig.set_feature(c.condition == 0 ? 0 : 1, c.value);
+    CHECK(rig.step() == c.expected);
+    CHECK(rig.requested() == -1);
+  }
+}
+
+}  // namespace
+}  // namespace bt_test

@@ -1,0 +1,254 @@
+// The control cycle on the reference model: what it commands, how it switches, how it faults.
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "btdmp/rt/controller.hpp"
+#include "reference_model.hpp"
+
+using namespace btdmp;
+using rt::Fault;
+using rt::Status;
+
+namespace {
+
+using Ctl = rt::Controller<test::kReferenceCapacity>;
+
+rt::Config loose_config() {
+  rt::Config c;
+  c.limits.max_speed = 100;
+  c.limits.max_acceleration = 1e4;
+  c.limits.max_angular_speed = 100;
+  c.limits.max_angular_acceleration = 1e4;
+  return c;
+}
+
+struct Rig {
+  Ctl ctl;
+  rt::Inputs in{};
+  rt::Outputs out{};
+
+  explicit Rig(const rt::Config& config = loose_config(), bool reactive = false) {
+    REQUIRE(ctl.init(test::reference_model(reactive), config) == rt::InitError::Ok);
+    for (int i = 0; i < 3; ++i) in.position[i] = test::kReferenceStart[i];
+    for (int i = 0; i < 4; ++i) in.quaternion[i] = test::kReferenceStart[3 + i];
+    set_features({0, 1, 0, 1, 1, 1});  // only Sequence 3 can run
+  }
+  void set_features(std::vector<rt::real> f) {
+    for (std::size_t i = 0; i < f.size(); ++i) in.features[i] = f[i];
+  }
+  void step() {
+    in.now_us += 1000;
+    in.stamp_us = in.now_us;
+    ctl.step(in, out);
+  }
+};
+
+double dist(const rt::real* a, const rt::real* b, int n) {
+  double s = 0;
+  for (int i = 0; i < n; ++i) s += (double(a[i]) - b[i]) * (double(a[i]) - b[i]);
+  return std::sqrt(s);
+}
+
+}  // namespace
+
+TEST_CASE("init rejects a bad model and a bad configuration") {
+  Ctl ctl;
+  rt::Model broken = test::reference_model();
+  broken.feature_count = 3;  // conditions read features 3..5
+  CHECK(ctl.init(broken, loose_config()) == rt::InitError::BadModel);
+  CHECK(ctl.model_error() == rt::ModelError::UnknownFeature);
+  rt::Config c = loose_config();
+  c.dt = 0;
+  CHECK(ctl.init(test::reference_model(), c) == rt::InitError::BadConfig);
+  c = loose_config();
+  c.bt_divisor = 0;
+  CHECK(ctl.init(test::reference_model(), c) == rt::InitError::BadConfig);
+  c = loose_config();
+  c.limits.max_speed = -1;
+  CHECK(ctl.init(test::reference_model(), c) == rt::InitError::BadConfig);
+}
+
+TEST_CASE("the command is the DMP integrated from the measured start, when limits do not bind") {
+  Rig rig;
+  // The same DMP integrated on its own from the same state.
+  const rt::Model& m = test::reference_model();
+  rt::DmpState dmp{};
+  rt::DmpDim dims[rt::kMaxPosDims + 3];
+  rt::real p0[3], q0[4];
+  for (int i = 0; i < 3; ++i) p0[i] = rig.in.position[i];
+  for (int i = 0; i < 4; ++i) q0[i] = rig.in.quaternion[i];
+  const rt::real zero[3] = {0, 0, 0};
+  REQUIRE(rt::dmp_start(dmp, dims, rt::kMaxPosDims + 3, m.dmps[6], m.params,
+                        rt::DmpStart{p0, zero, q0, zero, nullptr, 1}, rt::real(0.001)) ==
+          rt::DmpError::Ok);
+  for (int k = 0; k < 3000; ++k) {
+    rig.step();
+    REQUIRE(rig.out.fault == Fault::None);
+    REQUIRE(rig.out.status == Status::Running);
+    REQUIRE(rig.out.active_action == 6);
+    REQUIRE(rig.out.active_dmp == 6);
+    REQUIRE(rig.out.active_node == 16);  // Sequence 3's first Action
+    rt::dmp_step(dmp);
+    rt::real p[3], v[3], a[3], q[4], w[3], dw[3];
+    rt::dmp_read(dmp, rt::DmpOutput{p, v, a, q, w, dw});
+    REQUIRE(rig.out.limited == rt::kLimitNone);
+    for (int i = 0; i < 3; ++i) REQUIRE(rig.out.position[i] == p[i]);
+    for (int i = 0; i < 3; ++i) REQUIRE(rig.out.velocity[i] == v[i]);
+    REQUIRE(std::fabs(rig.out.quaternion[0] * q[0] + rig.out.quaternion[1] * q[1] +
+                      rig.out.quaternion[2] * q[2] + rig.out.quaternion[3] * q[3]) ==
+            Approx(1).margin(1e-6));
+  }
+}
+
+TEST_CASE("a sequence plays its actions in order, each starting where the last ended") {
+  Rig rig;
+  std::vector<int> order;
+  rt::real last_p[3] = {};
+  rt::real last_v[3] = {};
+  double worst_jump = 0;
+  int cycles = 0;
+  for (; cycles < 20000 && rig.out.status != Status::Success; ++cycles) {
+    rig.step();
+    REQUIRE(rig.out.fault == Fault::None);
+    const int a = rig.out.active_action;
+    if (a != rt::kNoAction && (order.empty() || order.back() != a)) order.push_back(a);
+    if (cycles > 0) worst_jump = std::max(worst_jump, dist(rig.out.position, last_p, 3));
+    for (int i = 0; i < 3; ++i) {
+      last_p[i] = rig.out.position[i];
+      last_v[i] = rig.out.velocity[i];
+    }
+  }
+  CHECK(order == std::vector<int>{6, 7, 8});
+  CHECK(rig.out.status == Status::Success);
+  // Three 5 s DMPs at 1 ms, each started on the cycle after the previous one ended.
+  CHECK(cycles == Approx(15000).margin(10));
+  // The setpoint moves continuously: no step larger than a fast arm covers in 1 ms.
+  CHECK(worst_jump < 2e-3);
+  (void)last_v;
+}
+
+TEST_CASE("a reactive root preempts the running action smoothly") {
+  Rig rig(loose_config(), true);
+  for (int k = 0; k < 1500; ++k) rig.step();
+  REQUIRE(rig.out.active_action == 6);
+  const rt::Outputs before = rig.out;
+  rig.set_features({1, 1, 0, 1, 1, 1});  // Sequence 1 now applies and has priority
+  rig.step();
+  CHECK(rig.out.active_action == 0);
+  CHECK(rig.out.active_node == 6);
+  // Same velocity (the new DMP starts from the current state) and a position step of one cycle.
+  CHECK(dist(rig.out.position, before.position, 3) <= dist(before.velocity, rt::Outputs{}.velocity, 3) * 0.001 * 1.5 + 1e-9);
+  CHECK(dist(rig.out.velocity, before.velocity, 3) < 0.05);
+}
+
+TEST_CASE("the tree is ticked every bt_divisor cycles") {
+  rt::Config c = loose_config();
+  c.bt_divisor = 10;
+  Rig rig(c, true);
+  for (int k = 0; k < 105; ++k) rig.step();  // ticks at cycles 0, 10, ..., 100
+  REQUIRE(rig.out.active_action == 6);
+  rig.set_features({1, 1, 0, 1, 1, 1});
+  int waited = 0;
+  while (rig.out.active_action != 0 && waited < 20) {
+    rig.step();
+    ++waited;
+  }
+  CHECK(waited == 6);  // cycles 105..109 keep the old action; cycle 110, the 6th, ticks and switches
+}
+
+TEST_CASE("stale input holds the last commanded pose at zero velocity, latched until cleared") {
+  Rig rig;
+  for (int k = 0; k < 500; ++k) rig.step();
+  const rt::Outputs moving = rig.out;
+  rig.in.now_us += 1000;
+  rig.in.stamp_us = rig.in.now_us - 6000;  // older than the 5 ms watchdog
+  rig.ctl.step(rig.in, rig.out);
+  CHECK(rig.out.fault == Fault::StaleInput);
+  CHECK(dist(rig.out.position, moving.position, 3) == 0);
+  for (int i = 0; i < 3; ++i) CHECK(rig.out.velocity[i] == 0);
+  CHECK(rig.out.active_action == rt::kNoAction);
+  rig.step();  // fresh input again: the fault stays until it is cleared
+  CHECK(rig.out.fault == Fault::StaleInput);
+  CHECK(dist(rig.out.position, moving.position, 3) == 0);
+  rig.ctl.clear_fault();
+  rig.step();
+  CHECK(rig.out.fault == Fault::None);
+  CHECK(rig.out.active_action == 6);  // the tree starts over from the held pose
+  CHECK(dist(rig.out.position, moving.position, 3) < 1e-3);
+  const rt::TraceLog& trace = rig.ctl.trace();
+  bool fault_logged = false;
+  for (std::uint16_t i = 0; i < trace.size; ++i) {
+    fault_logged |= trace.at(i).kind == rt::TraceKind::Fault &&
+                    trace.at(i).value == static_cast<std::uint8_t>(Fault::StaleInput);
+  }
+  CHECK(fault_logged);
+}
+
+TEST_CASE("NaN inputs and a clock that stops put the controller in hold") {
+  SECTION("NaN feature") {
+    Rig rig;
+    rig.step();
+    rig.in.features[4] = std::nan("");
+    rig.step();
+    CHECK(rig.out.fault == Fault::InvalidInput);
+  }
+  SECTION("NaN position") {
+    Rig rig;
+    rig.step();
+    rig.in.position[1] = std::nan("");
+    rig.step();
+    CHECK(rig.out.fault == Fault::InvalidInput);
+    CHECK(std::isfinite(rig.out.position[1]));
+  }
+  SECTION("zero quaternion") {
+    Rig rig;
+    rig.in.quaternion[0] = 0;
+    rig.step();
+    CHECK(rig.out.fault == Fault::InvalidInput);
+  }
+  SECTION("clock not advancing") {
+    Rig rig;
+    rig.step();
+    rig.ctl.step(rig.in, rig.out);
+    CHECK(rig.out.fault == Fault::ClockNotMonotonic);
+  }
+  SECTION("stamp from the future") {
+    Rig rig;
+    rig.in.now_us = 1000;
+    rig.in.stamp_us = 2000;
+    rig.ctl.step(rig.in, rig.out);
+    CHECK(rig.out.fault == Fault::StaleInput);
+  }
+}
+
+TEST_CASE("tight limits bound the command of a real DMP") {
+  rt::Config c = loose_config();
+  c.limits.max_speed = rt::real(0.02);
+  c.limits.max_acceleration = rt::real(0.1);
+  Rig rig(c);
+  rt::real prev_p[3], prev_v[3];
+  rig.step();
+  for (int i = 0; i < 3; ++i) {
+    prev_p[i] = rig.out.position[i];
+    prev_v[i] = rig.out.velocity[i];
+  }
+  bool limited = false;
+  for (int k = 0; k < 6000; ++k) {
+    rig.step();
+    const double speed = dist(rig.out.velocity, rt::Outputs{}.velocity, 3);
+    REQUIRE(speed <= 0.02 * (1 + 1e-5));
+    REQUIRE(dist(rig.out.velocity, prev_v, 3) <= 0.1 * 0.001 * (1 + 1e-5));
+    // Plus rounding: positions near 0.5 m hold only a few ulps of 0.5 exactly in float.
+    REQUIRE(dist(rig.out.position, prev_p, 3) <=
+            0.02 * 0.001 * (1 + 1e-5) + 8 * std::numeric_limits<rt::real>::epsilon());
+    limited |= (rig.out.limited & rt::kLimitSpeed) != 0;
+    for (int i = 0; i < 3; ++i) {
+      prev_p[i] = rig.out.position[i];
+      prev_v[i] = rig.out.velocity[i];
+    }
+  }
+  CHECK(limited);
+}

@@ -1,0 +1,169 @@
+// validate() rejects every inconsistent table with its own error code.
+#include <array>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "btdmp/rt/model.hpp"
+#include "reference_model.hpp"
+
+using namespace btdmp;
+using rt::ModelError;
+using rt::NodeKind;
+
+namespace {
+
+// A mutable copy of the reference model's tables, so each case can break one thing.
+struct Tables {
+  std::vector<rt::Node> nodes;
+  std::vector<rt::ConditionSpec> conditions;
+  std::vector<rt::ActionSpec> actions;
+  std::vector<std::uint16_t> action_dmps;
+  std::vector<rt::DmpSpec> dmps;
+  std::vector<rt::real> params;
+  rt::Model model;
+
+  Tables() {
+    const rt::Model& r = test::reference_model();
+    nodes.assign(r.nodes, r.nodes + r.node_count);
+    conditions.assign(r.conditions, r.conditions + r.condition_count);
+    actions.assign(r.actions, r.actions + r.action_count);
+    action_dmps.assign(r.action_dmps, r.action_dmps + r.action_dmp_count);
+    dmps.assign(r.dmps, r.dmps + r.dmp_count);
+    params.assign(r.params, r.params + r.param_count);
+    model = r;
+  }
+  ModelError check(rt::Capacity cap = test::kReferenceCapacity) {
+    model.nodes = nodes.data();
+    model.node_count = static_cast<std::uint16_t>(nodes.size());
+    model.conditions = conditions.data();
+    model.actions = actions.data();
+    model.action_dmps = action_dmps.data();
+    model.dmps = dmps.data();
+    model.params = params.data();
+    model.param_count = static_cast<std::uint32_t>(params.size());
+    return rt::validate(model, cap);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("the reference model is valid in both root variants") {
+  CHECK(rt::validate(test::reference_model(false), test::kReferenceCapacity) == ModelError::Ok);
+  CHECK(rt::validate(test::reference_model(true), test::kReferenceCapacity) == ModelError::Ok);
+}
+
+TEST_CASE("structural errors in the node table") {
+  Tables t;
+  SECTION("child index out of range") {
+    t.nodes[3].first_child = 17;  // 17 + 5 > 19
+    CHECK(t.check() == ModelError::ChildOutOfRange);
+  }
+  SECTION("children not breadth-first (shared or skipped nodes)") {
+    t.nodes[2].first_child = 4;  // sequence 2 claims sequence 1's children
+    CHECK(t.check() == ModelError::NotATree);
+  }
+  SECTION("a node nobody points at") {
+    t.nodes.push_back(rt::Node{NodeKind::Condition, 0, 0, 0});
+    CHECK(t.check(rt::Capacity{20, 100, 3, 6, 16, 3}) == ModelError::NotATree);
+  }
+  SECTION("a cycle back to the root") {
+    t.nodes[6] = rt::Node{NodeKind::Inverter, 0, 1, 0};
+    CHECK(t.check() == ModelError::NotATree);
+  }
+  SECTION("a leaf with children") {
+    t.nodes[4].child_count = 1;
+    CHECK(t.check() == ModelError::BadArity);
+  }
+  SECTION("empty composite") {
+    t.nodes.resize(1);
+    t.nodes[0].child_count = 0;
+    CHECK(t.check() == ModelError::BadArity);
+  }
+  SECTION("empty tree") {
+    t.nodes.clear();
+    CHECK(t.check() == ModelError::EmptyTree);
+  }
+  SECTION("parallel threshold above child count") {
+    t.nodes[0] = rt::Node{NodeKind::Parallel, 1, 3, 4};
+    CHECK(t.check() == ModelError::BadParallelThreshold);
+  }
+  SECTION("capacity: too many nodes, too deep") {
+    CHECK(t.check(rt::Capacity{18, 100, 3, 6, 16, 3}) == ModelError::CapacityExceeded);
+    CHECK(t.check(rt::Capacity{19, 100, 3, 6, 16, 2}) == ModelError::CapacityExceeded);
+  }
+}
+
+TEST_CASE("reference errors") {
+  Tables t;
+  SECTION("unknown condition") {
+    t.nodes[4].arg = 6;
+    CHECK(t.check() == ModelError::UnknownCondition);
+  }
+  SECTION("unknown feature") {
+    t.conditions[0].feature = 6;
+    CHECK(t.check() == ModelError::UnknownFeature);
+  }
+  SECTION("unknown action") {
+    t.nodes[6].arg = 9;
+    CHECK(t.check() == ModelError::UnknownAction);
+  }
+  SECTION("unknown DMP id") {
+    t.action_dmps[3] = 9;
+    CHECK(t.check() == ModelError::UnknownDmp);
+  }
+  SECTION("empty chain") {
+    t.actions[0].count = 0;
+    CHECK(t.check() == ModelError::UnknownDmp);
+  }
+}
+
+TEST_CASE("DMP parameter errors") {
+  Tables t;
+  const rt::DmpSpec& d = t.dmps[2];
+  SECTION("NaN in a weight") {
+    t.params[d.weight_offset + 17] = std::numeric_limits<rt::real>::quiet_NaN();
+    CHECK(t.check() == ModelError::NonFiniteParam);
+  }
+  SECTION("Inf in a goal") {
+    t.params[d.goal_offset] = std::numeric_limits<rt::real>::infinity();
+    CHECK(t.check() == ModelError::NonFiniteParam);
+  }
+  SECTION("non-unit quaternion goal") {
+    t.params[d.goal_offset + 3] *= rt::real(1.01);
+    CHECK(t.check() == ModelError::NonUnitQuaternionGoal);
+  }
+  SECTION("basis capacity exceeded") {
+    CHECK(t.check(rt::Capacity{19, 99, 3, 6, 16, 3}) == ModelError::CapacityExceeded);
+  }
+  SECTION("offsets past the parameter table") {
+    t.dmps[8].weight_offset = static_cast<std::uint32_t>(t.params.size()) - 10;
+    CHECK(t.check() == ModelError::ParamOutOfRange);
+  }
+  SECTION("centres must not increase") {
+    std::swap(t.params[d.basis_offset + 3], t.params[d.basis_offset + 4]);
+    CHECK(t.check() == ModelError::BadBasis);
+  }
+  SECTION("zero width") {
+    t.params[d.basis_offset + 100 + 5] = 0;
+    CHECK(t.check() == ModelError::BadBasis);
+  }
+  SECTION("non-positive constants") {
+    t.dmps[1].alpha = 0;
+    CHECK(t.check() == ModelError::BadDmpConstant);
+  }
+  SECTION("mixed pose shapes") {
+    t.dmps[4].has_orientation = false;
+    CHECK(t.check() == ModelError::MixedPoses);
+  }
+}
+
+TEST_CASE("every error has its own description") {
+  for (int e = 0; e <= static_cast<int>(ModelError::MixedPoses); ++e) {
+    const char* text = rt::to_string(static_cast<ModelError>(e));
+    REQUIRE(text != nullptr);
+    CHECK(std::string(text) != "unknown model error");
+  }
+}
