@@ -21,8 +21,11 @@ function(btdmp_add_test_suite name folder)
 endfunction()
 
 btdmp_add_test_suite(runtime_tests runtime btdmp::runtime btdmp_reference_model)
-# Its own executable: it replaces the global allocator to count what the runtime allocates.
-btdmp_add_test_suite(alloc_tests alloc btdmp::runtime btdmp_reference_model)
+# Its own executable: it replaces the global allocator to count what the runtime allocates
+# (which the sanitizers' own allocator forbids).
+if(NOT BTDMP_SANITIZE)
+  btdmp_add_test_suite(alloc_tests alloc btdmp::runtime btdmp_reference_model)
+endif()
 
 add_test(NAME "runtime: objects reference no heap, exception or RTTI symbol"
          COMMAND ${CMAKE_SOURCE_DIR}/cmake/check-runtime-symbols.sh $<TARGET_FILE:btdmp_runtime>)
@@ -31,3 +34,9 @@ if(BTDMP_SANITIZE)
                        PROPERTIES DISABLED TRUE)
 endif()
 
+if(NOT BTDMP_RUNTIME_ONLY)
+  btdmp_add_test_suite(offline_tests offline btdmp::learn)
+  btdmp_add_test_suite(codegen_tests codegen btdmp::gen)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/codegen/codegen.cmake)  # generated test tables, float and Cortex-M4F builds, package test
+  btdmp_add_test_suite(plant_tests plant btdmp_plant)
+endif()

@@ -1,7 +1,9 @@
 // Runs the runtime on the hand-written reference model for a scripted scene and prints a summary
 // of the commanded trajectory: which actions played, for how long, and where they went.
+// `run_reference --trace` also dumps the trace ring buffer as CSV.
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 #include "btdmp/rt/controller.hpp"
 #include "reference_model.hpp"
@@ -27,7 +29,19 @@ void print_segment(const Segment& s, double end_s, const rt::Outputs& out) {
 
 }  // namespace
 
-int main() {
+// One line per trace event, oldest first: cycle,kind,id,value.
+void dump_trace(const rt::TraceLog& log) {
+  const char* kinds[] = {"node-status", "action-switch", "fault"};
+  std::printf("cycle,kind,id,value\n");
+  for (std::uint16_t i = 0; i < log.size; ++i) {
+    const rt::TraceEvent& e = log.at(i);
+    std::printf("%u,%s,%u,%u\n", e.cycle, kinds[static_cast<int>(e.kind)], e.id, e.value);
+  }
+  if (log.dropped > 0) std::printf("# %u older events overwritten\n", log.dropped);
+}
+
+int main(int argc, char** argv) {
+  const bool trace = argc > 1 && std::strcmp(argv[1], "--trace") == 0;
   static rt::Controller<test::kReferenceCapacity> ctl;
   rt::Config config;
   config.limits.box_min[2] = 0;  // the table
@@ -71,5 +85,6 @@ int main() {
   std::printf("root %s after %.3f s, fault: %s, %u trace events\n",
               status[static_cast<int>(out.status)], (k + 1) * 1e-3, rt::to_string(out.fault),
               ctl.trace().size + 0u);
+  if (trace) dump_trace(ctl.trace());
   return out.status == rt::Status::Success ? 0 : 1;
 }

@@ -1,0 +1,103 @@
+// Cost of the DMP stage of the learner: three synthetic 6-D demonstrations (3-D position +
+// orientation, 10 s at 30 Hz, via-points with minimum-jerk timing and tracking noise), the full
+// grid (10 x 20 = 200 candidates per segment), recursive segmentation (Algorithm 1).
+// Target (issue 3): <= 1.0 s wall for the three demos on the 2-core machine. Figures and the way
+// to reproduce them: docs/performance.md, "Learning".
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "btdmp/learn/learn.hpp"
+#include "btdmp/learn/synthetic.hpp"
+
+namespace {
+
+using namespace btdmp::learn;
+
+const std::vector<Demo>& demos() {
+  static const std::vector<Demo> d = {make_synthetic_demo(1), make_synthetic_demo(2),
+                                      make_synthetic_demo(3)};
+  return d;
+}
+
+void report(benchmark::State& state, const Model& m) {
+  std::size_t attempts = 0;
+  for (const TrajectoryReport& t : m.report.trajectories) attempts += t.attempts.size();
+  state.counters["trajectories"] = static_cast<double>(m.report.trajectories.size());
+  state.counters["grid_searches"] = static_cast<double>(attempts);
+  state.counters["dmps"] = static_cast<double>(m.dmps.size());
+}
+
+// args: threads (0 = all cores), epsilon in micrometres (0 = the default), DTW kind (0 exact,
+// 1 fast).
+void BM_LearnPipeline(benchmark::State& state) {
+  LearnOptions o;
+  o.grid.threads = static_cast<unsigned>(state.range(0));
+  if (state.range(1) > 0) o.segment.epsilon = static_cast<double>(state.range(1)) * 1e-6;
+  if (state.range(2) == 1) o.grid.dtw.kind = DtwKind::Fast;
+  Model m;
+  for (auto _ : state) {
+    m = learn_model(demos(), o);
+    benchmark::DoNotOptimize(m.dmps.data());
+  }
+  report(state, m);
+}
+BENCHMARK(BM_LearnPipeline)
+    ->ArgNames({"threads", "epsilon_um", "fast"})
+    ->Args({0, 0, 0})     // the defaults: all cores, default epsilon, exact DTW
+    ->Args({1, 0, 0})     // one thread
+    ->Args({0, 1000, 0})  // epsilon 1 mm: close to the demos' noise, many splits
+    ->Args({0, 0, 1})     // FastDTW (radius 1) instead of exact DTW
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
+
+// One grid search over a whole 10 s trajectory (301 samples, 200 candidates).
+void BM_GridSearchWhole(benchmark::State& state) {
+  GridOptions g;
+  g.threads = static_cast<unsigned>(state.range(0));
+  const PoseSeries& pose = demos().front().pose;
+  for (auto _ : state) {
+    const GridResult r = grid_search(pose, g);
+    benchmark::DoNotOptimize(r.dtw);
+  }
+  state.counters["candidates"] = 200;
+}
+BENCHMARK(BM_GridSearchWhole)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The pieces of one candidate on a 301-sample segment: fit, rollout, exact DTW.
+void BM_FitOne(benchmark::State& state) {
+  const FitTargets tg = prepare_fit(demos().front().pose);
+  for (auto _ : state) {
+    const DmpParams p = fit_dmp(tg, static_cast<int>(state.range(0)), 5.0);
+    benchmark::DoNotOptimize(p.weights.data());
+  }
+}
+BENCHMARK(BM_FitOne)->Arg(10)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
+
+void BM_RolloutOne(benchmark::State& state) {
+  const FitTargets tg = prepare_fit(demos().front().pose);
+  const DmpParams p = fit_dmp(tg, static_cast<int>(state.range(0)), 5.0);
+  for (auto _ : state) {
+    const PoseSeries r = rollout(p, tg.start, tg.dt, tg.samples);
+    benchmark::DoNotOptimize(r.position.data());
+  }
+}
+BENCHMARK(BM_RolloutOne)->Arg(10)->Arg(100)->Unit(benchmark::kMicrosecond);
+
+void BM_DtwOne(benchmark::State& state) {
+  const PoseSeries& pose = demos().front().pose;
+  const FitTargets tg = prepare_fit(pose);
+  const DmpParams p = fit_dmp(tg, 50, 5.0);
+  const Points a = pose_points(pose, 0.1);
+  const Points b = pose_points(rollout(p, tg.start, tg.dt, tg.samples), 0.1, &pose);
+  DtwOptions o;
+  o.kind = state.range(0) == 1 ? DtwKind::Fast : DtwKind::Exact;
+  for (auto _ : state) benchmark::DoNotOptimize(dtw(a, b, o));
+  state.counters["cells"] = static_cast<double>(a.rows() * b.rows());
+}
+BENCHMARK(BM_DtwOne)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

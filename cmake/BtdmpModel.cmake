@@ -1,0 +1,67 @@
+# btdmp_add_model(<target> NAME <name> MODEL <model.json>
+#                 [REAL both|double|float] [TRACE <events>] [OUT_DIR <dir>])
+#
+# Generates <name>_model.hpp / <name>_model.cpp from <model.json> with `btdmp codegen` at build
+# time and compiles them into <target>. The generated header is on <target>'s include path
+# (PUBLIC), and <target> links btdmp::runtime (keyword signature: PUBLIC). The command depends on
+# the model file and on the btdmp tool, so changing either regenerates the tables and rebuilds
+# whatever links them. docs/codegen.md describes the generated files.
+#
+# The tool is, in this order: the cache variable BTDMP_CODEGEN_EXECUTABLE (a host btdmp, e.g.
+# for a cross build), the in-tree target `btdmp`, or the installed btdmp::btdmp.
+include_guard(GLOBAL)
+
+function(btdmp_add_model target)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "NAME;MODEL;REAL;TRACE;OUT_DIR" "")
+  if(arg_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "btdmp_add_model: unexpected arguments: ${arg_UNPARSED_ARGUMENTS}")
+  endif()
+  if(NOT TARGET ${target})
+    message(FATAL_ERROR "btdmp_add_model: '${target}' is not a target")
+  endif()
+  if(NOT arg_NAME OR NOT arg_NAME MATCHES "^[A-Za-z][A-Za-z0-9_]*$" OR arg_NAME MATCHES "__|_$")
+    message(FATAL_ERROR "btdmp_add_model: NAME '${arg_NAME}' must match [A-Za-z][A-Za-z0-9_]* "
+                        "without '__' or a trailing '_'")
+  endif()
+  if(NOT arg_MODEL)
+    message(FATAL_ERROR "btdmp_add_model: MODEL <model.json> is required")
+  endif()
+  if(NOT arg_REAL)
+    set(arg_REAL both)
+  endif()
+  if(NOT arg_REAL MATCHES "^(both|double|float)$")
+    message(FATAL_ERROR "btdmp_add_model: REAL must be both, double or float, not '${arg_REAL}'")
+  endif()
+  set(trace_args "")
+  if(DEFINED arg_TRACE)
+    set(trace_args --trace ${arg_TRACE})
+  endif()
+  if(NOT arg_OUT_DIR)
+    set(arg_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/btdmp_models/${arg_NAME})
+  endif()
+  get_filename_component(model ${arg_MODEL} ABSOLUTE BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+  if(BTDMP_CODEGEN_EXECUTABLE)
+    set(tool ${BTDMP_CODEGEN_EXECUTABLE})
+  elseif(TARGET btdmp)
+    set(tool btdmp)
+  elseif(TARGET btdmp::btdmp)
+    set(tool btdmp::btdmp)
+  else()
+    message(FATAL_ERROR "btdmp_add_model: no btdmp tool (build it in-tree, find_package(btdmp), "
+                        "or set BTDMP_CODEGEN_EXECUTABLE)")
+  endif()
+
+  set(header ${arg_OUT_DIR}/${arg_NAME}_model.hpp)
+  set(source ${arg_OUT_DIR}/${arg_NAME}_model.cpp)
+  add_custom_command(
+    OUTPUT ${header} ${source}
+    COMMAND ${tool} codegen ${model} --name ${arg_NAME} --out-dir ${arg_OUT_DIR}
+            --real ${arg_REAL} ${trace_args} --quiet
+    DEPENDS ${model} ${tool}
+    COMMENT "btdmp codegen: ${arg_NAME}_model.{hpp,cpp} from ${arg_MODEL}"
+    VERBATIM)
+  target_sources(${target} PRIVATE ${source} ${header})
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${arg_OUT_DIR}>)
+  target_link_libraries(${target} PUBLIC btdmp::runtime)
+endfunction()

@@ -1,0 +1,464 @@
+// Tables -> NAME_model.hpp / NAME_model.cpp. The layout of the generated files is documented in
+// docs/codegen.md; everything written here is a constant table, a constexpr value or a
+// static_assert, plus one accessor that returns a reference to a constant Model.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <string>
+
+#include "btdmp/gen/tables.hpp"
+
+namespace btdmp::gen {
+namespace {
+
+constexpr int kValuesPerLine = 6;
+
+const char* kind_name(rt::NodeKind k) {
+  switch (k) {
+    case rt::NodeKind::Sequence:
+      return "Sequence";
+    case rt::NodeKind::Fallback:
+      return "Fallback";
+    case rt::NodeKind::Parallel:
+      return "Parallel";
+    case rt::NodeKind::ReactiveSequence:
+      return "ReactiveSequence";
+    case rt::NodeKind::ReactiveFallback:
+      return "ReactiveFallback";
+    case rt::NodeKind::SequenceWithMemory:
+      return "SequenceWithMemory";
+    case rt::NodeKind::Inverter:
+      return "Inverter";
+    case rt::NodeKind::RetryUntilSuccessful:
+      return "RetryUntilSuccessful";
+    case rt::NodeKind::Timeout:
+      return "Timeout";
+    case rt::NodeKind::Condition:
+      return "Condition";
+    case rt::NodeKind::Action:
+      return "Action";
+  }
+  throw GenError("node of an unknown kind");
+}
+
+const char* op_name(rt::CompareOp op) {
+  switch (op) {
+    case rt::CompareOp::IsTrue:
+      return "IsTrue";
+    case rt::CompareOp::LessEq:
+      return "LessEq";
+    case rt::CompareOp::Greater:
+      return "Greater";
+  }
+  throw GenError("condition with an unknown comparison");
+}
+
+// A C++ literal that reads back as exactly `v`: 17 significant digits for double, 9 for float
+// (the shortest counts that round-trip every value), with a decimal point so that "4" does not
+// become the integer 4 or the ill-formed 4f.
+std::string literal(double v, bool as_float) {
+  char buf[40];
+  if (as_float) {
+    std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(static_cast<float>(v)));
+  } else {
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+  }
+  std::string s(buf);
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return as_float ? s + "f" : s;
+}
+
+// Text safe inside a // comment: printable ASCII without backslash (a trailing backslash would
+// splice the next line into the comment).
+std::string comment_text(const std::string& s) {
+  std::string out;
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    out += (c >= 0x20 && c < 0x7F && c != '\\') ? ch : '?';
+  }
+  return out;
+}
+
+// A C++ string literal: printable ASCII as is, everything else as a 3-digit octal escape (which,
+// unlike \x, cannot swallow a following character).
+std::string string_literal(const std::string& s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c >= 0x20 && c < 0x7F && c != '?') {  // '?' escaped: no trigraph surprises
+      out += ch;
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\%03o", c);
+      out += buf;
+    }
+  }
+  return out + "\"";
+}
+
+std::string hex64(std::uint64_t v) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "0x%016llxull", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+bool float_positive_finite(double v) {
+  const float f = static_cast<float>(v);
+  return std::isfinite(f) && f > 0.0f;
+}
+
+// What rt::validate would reject after rounding to float (the double tables were validated by
+// flatten): overflow to Inf, a centre or width or constant rounded to 0, a goal quaternion whose
+// norm in float leaves the tolerance.
+void check_float(const Tables& t) {
+  for (const ConditionRow& c : t.conditions) {
+    if (!std::isfinite(static_cast<float>(c.threshold))) {
+      throw GenError("a condition threshold overflows float; generate double tables only");
+    }
+  }
+  for (std::size_t d = 0; d < t.dmps.size(); ++d) {
+    const DmpRow& r = t.dmps[d];
+    const std::string what = "DMP '" + t.dmp_ids[d] + "'";
+    if (!float_positive_finite(r.alpha) || !float_positive_finite(r.k) ||
+        !float_positive_finite(r.tau)) {
+      throw GenError(what + ": alpha, K or tau is not a positive finite float");
+    }
+    const std::size_t dims = r.pos_dims + (r.has_orientation ? 3u : 0u);
+    const std::size_t goal = r.pos_dims + (r.has_orientation ? 4u : 0u);
+    const std::size_t end = r.weight_offset + dims * r.n_basis;
+    for (std::size_t i = r.goal_offset; i < r.goal_offset + goal; ++i) {
+      if (!std::isfinite(static_cast<float>(t.params[i]))) {
+        throw GenError(what + ": a goal value overflows float");
+      }
+    }
+    for (std::size_t i = r.basis_offset; i < r.basis_offset + 2u * r.n_basis; ++i) {
+      if (!float_positive_finite(t.params[i])) {
+        throw GenError(what + ": a basis centre or width is not a positive finite float");
+      }
+    }
+    for (std::size_t i = r.weight_offset; i < end; ++i) {
+      if (!std::isfinite(static_cast<float>(t.params[i]))) {
+        throw GenError(what + ": a weight overflows float");
+      }
+    }
+    if (r.has_orientation) {
+      float n2 = 0;
+      for (std::size_t i = 0; i < 4; ++i) {
+        const float q = static_cast<float>(t.params[r.goal_offset + r.pos_dims + i]);
+        n2 += q * q;
+      }
+      if (std::fabs(std::sqrt(n2) - 1.0f) > 1e-3f) {
+        throw GenError(what + ": the goal quaternion is not unit in float");
+      }
+    }
+  }
+}
+
+// "name" -> "NAME_"-prefixed identifier helpers.
+struct Names {
+  std::string prefix;
+  std::string capacity() const { return prefix + "_capacity"; }
+  std::string hash() const { return prefix + "_model_hash"; }
+  std::string accessor() const { return prefix + "_model"; }
+};
+
+void write_name_table(std::ostringstream& o, const std::string& ident, const std::string& count,
+                      const std::vector<std::string>& names) {
+  o << "inline constexpr std::uint16_t " << count << " = " << names.size() << ";\n";
+  if (names.empty()) {
+    o << "inline constexpr const char* " << ident << "[1] = {nullptr};  // none\n";
+    return;
+  }
+  o << "inline constexpr const char* " << ident << "[" << names.size() << "] = {\n";
+  for (const std::string& n : names) o << "    " << string_literal(n) << ",\n";
+  o << "};\n";
+}
+
+std::string banner(const std::string& file, const Tables& t, const WriteOptions& opt) {
+  std::ostringstream o;
+  o << "// " << file << ": generated by `btdmp codegen`";
+  if (!opt.source.empty()) o << " from " << comment_text(opt.source);
+  o << ". Do not edit; regenerate.\n"
+    << "// Model hash " << hex64(t.hash).substr(0, 18)
+    << " (FNV-1a 64 over the canonical tables, docs/codegen.md).\n"
+    << "// " << t.nodes.size() << " nodes, " << t.conditions.size() << " conditions, "
+    << t.actions.size() << " actions, " << t.dmps.size() << " DMPs, " << t.params.size()
+    << " parameters.\n";
+  return o.str();
+}
+
+std::string write_header(const Tables& t, const Names& n, const WriteOptions& opt) {
+  const rt::Capacity& c = t.capacity;
+  const bool orientation = !t.dmps.empty() && t.dmps.front().has_orientation;
+  std::ostringstream o;
+  o << banner(n.prefix + "_model.hpp", t, opt) << "#pragma once\n\n"
+    << "#include <cstdint>\n\n"
+    << "#include \"btdmp/rt/model.hpp\"\n\n"
+    << "// The storage the runtime needs for this model, exactly: "
+       "btdmp::rt::Controller<"
+    << n.capacity() << ">.\n"
+    << "inline constexpr btdmp::rt::Capacity " << n.capacity() << "{.nodes = " << c.nodes
+    << ", .basis = " << c.basis << ", .pos_dims = " << static_cast<int>(c.pos_dims)
+    << ", .features = " << c.features << ", .trace = " << c.trace
+    << ", .depth = " << static_cast<int>(c.depth) << "};\n"
+    << "inline constexpr std::uint64_t " << n.hash() << " = " << hex64(t.hash) << ";\n"
+    << "inline constexpr bool " << n.prefix
+    << "_has_orientation = " << (orientation ? "true" : "false") << ";\n\n"
+    << "// Inputs::features[i] is the feature named " << n.prefix << "_feature_names[i].\n";
+  write_name_table(o, n.prefix + "_feature_names", n.prefix + "_feature_count", t.features);
+  o << "// Outputs::active_action / active_dmp index these (model.json ids).\n";
+  write_name_table(o, n.prefix + "_action_ids", n.prefix + "_action_count", t.action_ids);
+  write_name_table(o, n.prefix + "_dmp_ids", n.prefix + "_dmp_count", t.dmp_ids);
+  o << "\n// The model's constant tables; btdmp::rt::validate(" << n.accessor() << "(), "
+    << n.capacity() << ") is Ok.\n"
+    << "const btdmp::rt::Model& " << n.accessor() << "();\n";
+  return o.str();
+}
+
+void write_nodes(std::ostringstream& o, const Tables& t) {
+  o << "// Breadth-first: the children of node i are nodes [first_child, first_child + "
+       "child_count).\n"
+    << "constexpr btdmp::rt::Node kNodes[" << t.nodes.size() << "] = {\n";
+  for (std::size_t i = 0; i < t.nodes.size(); ++i) {
+    const rt::Node& nd = t.nodes[i];
+    o << "    {.kind = NodeKind::" << kind_name(nd.kind) << ", .first_child = " << nd.first_child
+      << ", .child_count = " << nd.child_count << ", .arg = " << nd.arg << "},  // " << i;
+    if (nd.kind == rt::NodeKind::Action) o << " " << comment_text(t.action_ids.at(nd.arg));
+    if (nd.kind == rt::NodeKind::Condition) {
+      o << " " << comment_text(t.features.at(t.conditions.at(nd.arg).feature));
+    }
+    if (!t.node_names[i].empty()) o << " \"" << comment_text(t.node_names[i]) << "\"";
+    o << "\n";
+  }
+  o << "};\n";
+}
+
+void write_actions(std::ostringstream& o, const Tables& t) {
+  if (!t.actions.empty()) {
+    o << "constexpr btdmp::rt::ActionSpec kActions[" << t.actions.size() << "] = {\n";
+    for (std::size_t a = 0; a < t.actions.size(); ++a) {
+      o << "    {.first = " << t.actions[a].first << ", .count = " << t.actions[a].count
+        << "},  // " << a << " " << comment_text(t.action_ids[a]) << "\n";
+    }
+    o << "};\n";
+  }
+  if (!t.action_dmps.empty()) {
+    o << "constexpr std::uint16_t kActionDmps[" << t.action_dmps.size() << "] = {";
+    for (std::size_t i = 0; i < t.action_dmps.size(); ++i) {
+      o << (i % 16 == 0 ? "\n    " : " ") << t.action_dmps[i] << ",";
+    }
+    o << "\n};\n";
+  }
+}
+
+void write_values(std::ostringstream& o, const Tables& t, std::size_t first, std::size_t count,
+                  bool as_float) {
+  for (std::size_t i = 0; i < count; ++i) {
+    o << (i % kValuesPerLine == 0 ? "    " : " ") << literal(t.params[first + i], as_float) << ",";
+    if (i % kValuesPerLine == kValuesPerLine - 1 || i + 1 == count) o << "\n";
+  }
+}
+
+// The tables whose entries hold rt::real, in one scalar.
+void write_real_tables(std::ostringstream& o, const Tables& t, bool as_float) {
+  if (!t.conditions.empty()) {
+    o << "constexpr btdmp::rt::ConditionSpec kConditions[" << t.conditions.size() << "] = {\n";
+    for (std::size_t i = 0; i < t.conditions.size(); ++i) {
+      const ConditionRow& c = t.conditions[i];
+      o << "    {.feature = " << c.feature << ", .op = CompareOp::" << op_name(c.op)
+        << ", .threshold = " << literal(c.threshold, as_float) << "},  // " << i << " "
+        << comment_text(t.features.at(c.feature)) << "\n";
+    }
+    o << "};\n";
+  }
+  if (t.dmps.empty()) return;
+  o << "constexpr btdmp::rt::DmpSpec kDmps[" << t.dmps.size() << "] = {\n";
+  for (std::size_t i = 0; i < t.dmps.size(); ++i) {
+    const DmpRow& d = t.dmps[i];
+    o << "    {.pos_dims = " << static_cast<int>(d.pos_dims)
+      << ", .has_orientation = " << (d.has_orientation ? "true" : "false")
+      << ", .n_basis = " << d.n_basis << ",\n     .alpha = " << literal(d.alpha, as_float)
+      << ", .k = " << literal(d.k, as_float) << ", .tau = " << literal(d.tau, as_float)
+      << ",\n     .goal_offset = " << d.goal_offset << ", .basis_offset = " << d.basis_offset
+      << ", .weight_offset = " << d.weight_offset << "},  // " << i << " "
+      << comment_text(t.dmp_ids[i]) << "\n";
+  }
+  o << "};\n"
+    << "constexpr btdmp::rt::real kParams[" << t.params.size() << "] = {\n";
+  for (std::size_t i = 0; i < t.dmps.size(); ++i) {
+    const DmpRow& d = t.dmps[i];
+    const std::size_t dims = d.pos_dims + (d.has_orientation ? 3u : 0u);
+    o << "    // DMP " << i << " " << comment_text(t.dmp_ids[i]) << ": goal\n";
+    write_values(o, t, d.goal_offset, d.basis_offset - d.goal_offset, as_float);
+    o << "    // centres\n";
+    write_values(o, t, d.basis_offset, d.n_basis, as_float);
+    o << "    // widths\n";
+    write_values(o, t, d.basis_offset + d.n_basis, d.n_basis, as_float);
+    for (std::size_t r = 0; r < dims; ++r) {
+      o << "    // weights, " << (r < d.pos_dims ? "position " : "orientation ")
+        << (r < d.pos_dims ? r : r - d.pos_dims) << "\n";
+      write_values(o, t, d.weight_offset + r * d.n_basis, d.n_basis, as_float);
+    }
+  }
+  o << "};\n";
+}
+
+void write_variant(std::ostringstream& o, const Tables& t, bool as_float) {
+  o << "static_assert(std::is_same_v<btdmp::rt::real, " << (as_float ? "float" : "double")
+    << ">, \"these tables are for rt::real = " << (as_float ? "float" : "double") << "\");\n";
+  write_real_tables(o, t, as_float);
+}
+
+// Table and runtime agree: sizes match the counts, the capacity matches the tables and the
+// runtime's fixed limits.
+void write_asserts(std::ostringstream& o, const Tables& t, const Names& n) {
+  const auto count = [](const char* table) {
+    return std::string("sizeof(") + table + ") / sizeof(" + table + "[0])";
+  };
+  o << "static_assert(" << count("kNodes") << " == " << n.capacity()
+    << ".nodes, \"node table and capacity disagree\");\n";
+  if (!t.conditions.empty()) {
+    o << "static_assert(" << count("kConditions") << " == " << t.conditions.size()
+      << ", \"condition table size\");\n";
+  }
+  if (!t.actions.empty()) {
+    o << "static_assert(" << count("kActions") << " == " << t.actions.size()
+      << ", \"action table size\");\n";
+  }
+  if (!t.dmps.empty()) {
+    o << "static_assert(" << count("kDmps") << " == " << t.dmps.size() << ", \"DMP table size\");\n"
+      << "static_assert(" << count("kParams") << " == " << t.params.size()
+      << ", \"parameter table size\");\n";
+  }
+  o << "static_assert(" << n.capacity() << ".pos_dims <= btdmp::rt::kMaxPosDims,"
+    << " \"the runtime carries fewer position dimensions than this model needs\");\n"
+    << "static_assert(" << n.capacity() << ".features <= btdmp::rt::kMaxFeatures,"
+    << " \"the runtime reads fewer features than this model needs\");\n"
+    << "static_assert(" << n.capacity() << ".features == " << n.prefix << "_feature_count"
+    << ", \"feature capacity and feature names disagree\");\n";
+}
+
+std::string write_model(const Tables& t, const Names& n) {
+  const auto table = [](bool present, const char* name) {
+    return present ? std::string(name) : std::string("nullptr");
+  };
+  std::ostringstream o;
+  o << "constexpr btdmp::rt::Model kModel{.nodes = kNodes,\n"
+    << "                                  .node_count = " << t.nodes.size() << ",\n"
+    << "                                  .conditions = "
+    << table(!t.conditions.empty(), "kConditions") << ",\n"
+    << "                                  .condition_count = " << t.conditions.size() << ",\n"
+    << "                                  .actions = " << table(!t.actions.empty(), "kActions")
+    << ",\n"
+    << "                                  .action_count = " << t.actions.size() << ",\n"
+    << "                                  .action_dmps = "
+    << table(!t.action_dmps.empty(), "kActionDmps") << ",\n"
+    << "                                  .action_dmp_count = " << t.action_dmps.size() << ",\n"
+    << "                                  .dmps = " << table(!t.dmps.empty(), "kDmps") << ",\n"
+    << "                                  .dmp_count = " << t.dmps.size() << ",\n"
+    << "                                  .params = " << table(!t.params.empty(), "kParams")
+    << ",\n"
+    << "                                  .param_count = " << t.params.size() << ",\n"
+    << "                                  .feature_count = " << t.features.size() << ",\n"
+    << "                                  .hash = " << n.hash() << "};\n";
+  return o.str();
+}
+
+std::string write_source(const Tables& t, const Names& n, const WriteOptions& opt) {
+  std::ostringstream o;
+  o << banner(n.prefix + "_model.cpp", t, opt) << "#include \"" << n.prefix << "_model.hpp\"\n\n"
+    << "#include <type_traits>\n\n"
+    << "namespace {\n\n"
+    << "using btdmp::rt::CompareOp;\n"
+    << "using btdmp::rt::NodeKind;\n\n";
+  write_nodes(o, t);
+  write_actions(o, t);
+  o << "\n";
+  const char* regenerate = "regenerate with `btdmp codegen --real both`";
+  switch (opt.reals) {
+    case RealVariants::Both:
+      o << "#if defined(BTDMP_REAL_FLOAT)\n";
+      write_variant(o, t, true);
+      o << "#else\n";
+      write_variant(o, t, false);
+      o << "#endif\n";
+      break;
+    case RealVariants::Double:
+      o << "#if defined(BTDMP_REAL_FLOAT)\n"
+        << "#error \"" << n.prefix << " tables were generated for double only; " << regenerate
+        << "\"\n"
+        << "#else\n";
+      write_variant(o, t, false);
+      o << "#endif\n";
+      break;
+    case RealVariants::Float:
+      o << "#if !defined(BTDMP_REAL_FLOAT)\n"
+        << "#error \"" << n.prefix
+        << " tables were generated for float only; define BTDMP_REAL_FLOAT or " << regenerate
+        << "\"\n"
+        << "#else\n";
+      write_variant(o, t, true);
+      o << "#endif\n";
+      break;
+  }
+  o << "\n";
+  write_asserts(o, t, n);
+  o << "\n"
+    << write_model(t, n) << "\n}  // namespace\n\n"
+    << "const btdmp::rt::Model& " << n.accessor() << "() { return kModel; }\n";
+  return o.str();
+}
+
+}  // namespace
+
+bool valid_model_name(const std::string& name) {
+  if (name.empty() || name.size() > 64 || name.back() == '_') return false;
+  if (name.find("__") != std::string::npos) return false;
+  const auto alpha = [](char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); };
+  if (!alpha(name[0])) return false;
+  for (const char c : name) {
+    if (!alpha(c) && !(c >= '0' && c <= '9') && c != '_') return false;
+  }
+  return true;
+}
+
+GeneratedFiles write_tables(const Tables& t, const std::string& name, const WriteOptions& opt) {
+  if (!valid_model_name(name)) {
+    throw GenError("model name '" + name +
+                   "' is not usable as a C++ identifier prefix ([A-Za-z][A-Za-z0-9_]*, no '__', "
+                   "no trailing '_', at most 64 characters)");
+  }
+  if (t.nodes.empty()) throw GenError("the tables hold no node");
+  if (opt.reals != RealVariants::Double) check_float(t);
+  const Names n{name};
+  return GeneratedFiles{write_header(t, n, opt), write_source(t, n, opt)};
+}
+
+Tables generate_files(const std::string& model_path, const std::string& name,
+                      const std::string& out_dir, const FlattenOptions& flatten_options,
+                      const WriteOptions& write_options) {
+  const learn::Model model = learn::load_model(model_path);
+  WriteOptions opt = write_options;
+  if (opt.source.empty()) opt.source = std::filesystem::path(model_path).filename().string();
+  Tables t;
+  GeneratedFiles files;
+  try {
+    t = flatten(model, flatten_options);
+    files = write_tables(t, name, opt);
+  } catch (const GenError& e) {
+    throw GenError(model_path + ": " + e.what());  // name the file, as load_model's errors do
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) throw GenError(out_dir + ": cannot create the output directory: " + ec.message());
+  const std::filesystem::path dir(out_dir);
+  learn::write_file_atomically((dir / (name + "_model.hpp")).string(), files.header);
+  learn::write_file_atomically((dir / (name + "_model.cpp")).string(), files.source);
+  return t;
+}
+
+}  // namespace btdmp::gen

@@ -1,0 +1,50 @@
+// Behaviour trees for people: a terminal rendering (unicode box drawing, py_trees-style markers),
+// BehaviorTree.CPP v4 XML (for Groot2 and hand edits; codegen's bt_import reads it back) and
+// Graphviz DOT.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "btdmp/learn/bt_tree.hpp"
+
+namespace btdmp::learn {
+
+// What an Action plays, for the renderings: its DMP chain with each DMP's basis count N and
+// canonical-system alpha. Actions not in the table are shown by id alone.
+struct DmpSummary {
+  std::string id;
+  int n_basis = 0;
+  double alpha = 0.0;
+};
+using ActionTable = std::map<std::string, std::vector<DmpSummary>>;
+
+// One line per node:
+//   [?] ReactiveFallback
+//   ├── -? S1
+//   ├── [o] ReactiveSequence
+//   │   ├── -? S0 <= 0.5
+//   │   └── --> place_s2  [place_s2_s0 N=30 α=5]
+//   └── --> scoop
+// Markers: [o] sequences, [?] fallbacks, [||] parallel (with M/N), -^- decorators, -? condition,
+// --> action.
+std::string render_text(const BtNode& root, const ActionTable& actions = {});
+
+// <root BTCPP_format="4" main_tree_to_execute="MainTree"> with one BehaviorTree and a
+// TreeNodesModel declaring the custom nodes and their ports:
+//   <Action ID="DMP" dmp="ACTION_ID"/>            dmp = an action id of model.json "actions"
+//   <Condition ID="IsTrue" feature="F"/>          F > 0.5
+//   <Condition ID="LessEq" feature="F" threshold="T"/>, <Condition ID="Greater" .../>
+// Parallel gets success_count and failure_count (= N - M + 1), RetryUntilSuccessful
+// num_attempts, Timeout msec. Thresholds are written in shortest round-trip form.
+std::string to_btcpp_xml(const BtNode& root, const std::string& tree_id = "MainTree");
+
+// A top-down digraph: composites as boxes with their marker, conditions as ellipses, actions as
+// filled boxes (with their DMP chain when known).
+std::string to_dot(const BtNode& root, const ActionTable& actions = {});
+
+// "S0", "S0 <= 0.5", "x > 1.25" - a Condition as the renderings write it.
+std::string condition_text(const BtNode& condition);
+
+}  // namespace btdmp::learn

@@ -1,0 +1,79 @@
+// The DMP stage of the learner: recursive segmentation of each trajectory (the paper's
+// Algorithm 1) with a grid search per segment, and the whole path from demo files to model.json.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "btdmp/learn/demo.hpp"
+#include "btdmp/learn/grid.hpp"
+#include "btdmp/learn/model.hpp"
+
+namespace btdmp::learn {
+
+struct SegmentOptions {
+  // Threshold on the DTW per segment sample (DTW / samples, metres): a segment whose best DMP
+  // stays within it on average is accepted. See docs/learning.md for the default.
+  double epsilon = 0.003;
+  // A segment of at most this many samples is accepted whatever its DTW (Algorithm 1's
+  // min_split). At least 3, so that every segment keeps 2 samples.
+  std::size_t min_split = 20;
+};
+
+struct LearnedSegment {
+  std::size_t first = 0, last = 0;  // samples of the trajectory, inclusive
+  GridResult fit;
+};
+
+struct SegmentationResult {
+  std::vector<LearnedSegment> segments;  // in order; consecutive ones share a boundary sample
+  std::vector<Attempt> attempts;         // every grid search, trajectory sample indices
+  double seconds = 0;
+};
+
+// Called after every grid search of Algorithm 1 (on the calling thread).
+using AttemptCallback = std::function<void(const Attempt&)>;
+
+// Algorithm 1 on one trajectory: fit the remaining part; if its DTW per sample exceeds epsilon
+// and it is longer than min_split, halve it and retry on the first half; once accepted, continue
+// with all that remains. Throws std::invalid_argument for min_split < 3 or epsilon < 0.
+SegmentationResult segment_trajectory(const PoseSeries& trajectory, const GridOptions& grid,
+                                      const SegmentOptions& segment,
+                                      const AttemptCallback& on_attempt = {});
+
+struct LearnOptions {
+  GridOptions grid;
+  SegmentOptions segment;
+  DemoOptions demo;
+};
+
+struct LearnProgress {
+  std::size_t trajectory = 0;     // 0-based, over all demos
+  std::size_t trajectories = 0;   // total
+  std::string demo;
+  const Attempt* attempt = nullptr;  // null when a trajectory starts
+};
+using ProgressCallback = std::function<void(const LearnProgress&)>;
+
+// Splits every demo into trajectories, segments and fits each, and assembles the model (no BT).
+// All demos must have the same set of condition columns. Throws DemoError or
+// std::invalid_argument.
+Model learn_model(const std::vector<Demo>& demos, const LearnOptions& options,
+                  const ProgressCallback& progress = {});
+
+// Loads every file first (so a bad file fails before any work), learns, and writes `out`
+// atomically: on any error no file is written and an existing `out` is left as it was.
+Model learn_files(const std::vector<std::string>& demo_paths, const std::string& out,
+                  const LearnOptions& options, const ProgressCallback& progress = {});
+
+// The chain of a trajectory rolled out as the runtime plays it: each DMP starts from the state
+// the previous one ended in (its own recorded start for the first) and runs at its segment's
+// sample period divided by `substeps`, sampled at the segment's sample times. Consecutive DMPs
+// share their boundary sample, which appears once. `boundaries` receives the sample index where
+// each DMP after the first takes over. Throws ModelError for an unknown DMP id.
+PoseSeries rollout_chain(const Model& model, const ActionChain& chain, int substeps = 1,
+                         std::vector<std::size_t>* boundaries = nullptr);
+
+}  // namespace btdmp::learn

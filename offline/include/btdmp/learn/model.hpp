@@ -1,0 +1,119 @@
+// model.json: the learned DMP library, one action chain per trajectory with its conditions (the
+// paper's dataset D), the behaviour tree (filled by the BT stage) and the learning report.
+// Schema, version 1: docs/model-format.md.
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "btdmp/learn/bt_tree.hpp"
+#include "btdmp/learn/dmp_fit.hpp"
+#include "btdmp/learn/dtw.hpp"
+
+namespace btdmp::learn {
+
+inline constexpr const char* kModelFormat = "btdmp-model";
+inline constexpr int kModelVersion = 1;
+
+// A malformed or unreadable model; what() names the file and the JSON path ("dmps[2].weights").
+class ModelError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Where a DMP was learned from: demo samples first..last of trajectory `trajectory`.
+struct SegmentSource {
+  std::string demo;
+  std::size_t trajectory = 0;
+  std::size_t first = 0, last = 0;  // demo sample indices, inclusive
+  double t_first = 0, t_last = 0;   // seconds
+};
+
+struct DmpEntry {
+  std::string id;
+  DmpParams params;
+  StartState start;  // the demo's state at the segment's first sample
+  SegmentSource segment;
+  double dtw = 0;             // DTW of the rollout against the segment, metres
+  double dtw_per_sample = 0;  // dtw / samples (what epsilon is compared with)
+};
+
+// One trajectory's chain of DMPs and the condition values c_i it was demonstrated under.
+struct ActionChain {
+  std::string id;
+  std::vector<std::string> dmps;
+  std::map<std::string, double> conditions;  // feature name -> value
+  std::string demo;
+  std::size_t trajectory = 0;
+};
+
+// One grid search of Algorithm 1: over demo samples first..last, accepted or split in half.
+struct Attempt {
+  std::size_t first = 0, last = 0;
+  int n_basis = 0;
+  double alpha = 0;
+  double dtw = 0;
+  double dtw_per_sample = 0;
+  bool accepted = false;
+  double seconds = 0;
+};
+
+struct TrajectoryReport {
+  std::string demo;
+  std::size_t trajectory = 0;
+  std::size_t first = 0, last = 0;        // demo samples
+  std::vector<std::size_t> boundaries;    // demo samples where one DMP hands over to the next
+  std::vector<std::string> dmps;
+  std::vector<Attempt> attempts;          // in the order Algorithm 1 made them
+  bool resampled = false;                 // non-uniform sample times were resampled
+  double seconds = 0;
+};
+
+// The settings the DMP stage ran with (so a report can be reproduced).
+struct LearnSettings {
+  double epsilon = 0;
+  std::size_t min_split = 0;
+  std::vector<int> basis;
+  std::vector<double> alpha;
+  DtwOptions dtw;
+  FitOptions fit;
+  double orientation_weight = 0;
+  unsigned threads = 0;
+};
+
+struct LearnReport {
+  LearnSettings settings;
+  std::vector<TrajectoryReport> trajectories;
+  double total_seconds = 0;
+  nlohmann::json bt;  // the BT stage's report (free-form object; null = none)
+};
+
+struct Model {
+  std::vector<std::string> features;
+  std::vector<DmpEntry> dmps;
+  std::vector<ActionChain> actions;
+  std::optional<BtNode> bt;
+  LearnReport report;
+
+  const DmpEntry* find_dmp(const std::string& id) const;  // null when absent
+};
+
+nlohmann::json model_to_json(const Model& model);
+// `source` prefixes error messages (a file name).
+Model model_from_json(const nlohmann::json& j, const std::string& source = "model");
+
+// Writes to a temporary file in the same directory and renames it over `path`, so that `path`
+// is either the old file or the complete new one. Throws ModelError (non-finite numbers, I/O).
+void save_model(const Model& model, const std::string& path);
+Model load_model(const std::string& path);
+
+// Writes `text` to `path` atomically (temporary file in the same directory, then rename).
+void write_file_atomically(const std::string& path, const std::string& text);
+
+}  // namespace btdmp::learn

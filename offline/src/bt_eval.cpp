@@ -1,0 +1,149 @@
+// Static one-tick evaluation of a BtNode (semantics in bt_eval.hpp).
+#include "btdmp/learn/bt_eval.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace btdmp::learn {
+namespace {
+
+constexpr std::size_t kNoAction = static_cast<std::size_t>(-1);
+
+bool is_sequence(BtKind k) {
+  return k == BtKind::Sequence || k == BtKind::ReactiveSequence || k == BtKind::SequenceWithMemory;
+}
+
+}  // namespace
+
+BtEvaluator::BtEvaluator(const BtNode& root, const std::vector<std::string>& features) {
+  add(root, features);
+}
+
+std::size_t BtEvaluator::add(const BtNode& n, const std::vector<std::string>& features) {
+  const std::size_t id = flat_.size();
+  flat_.push_back({n.kind, n.op, n.arg, 0, n.threshold, 0, 0, kNoAction});
+  if (n.kind == BtKind::Condition) {
+    const auto it = std::find(features.begin(), features.end(), n.feature);
+    if (it == features.end()) {
+      throw std::invalid_argument("behaviour tree reads feature '" + n.feature +
+                                  "', which the dataset does not have");
+    }
+    flat_[id].feature = static_cast<std::size_t>(it - features.begin());
+  } else if (n.kind == BtKind::Action) {
+    const auto it = std::find(actions_.begin(), actions_.end(), n.action);
+    flat_[id].action = static_cast<std::size_t>(it - actions_.begin());
+    if (it == actions_.end()) {
+      actions_.push_back(n.action);
+    }
+  }
+  std::vector<std::size_t> kids;
+  kids.reserve(n.children.size());
+  for (const BtNode& c : n.children) {
+    kids.push_back(add(c, features));
+  }
+  flat_[id].first_child = children_.size();
+  flat_[id].child_count = kids.size();
+  children_.insert(children_.end(), kids.begin(), kids.end());
+  return id;
+}
+
+TickStatus BtEvaluator::tick(std::size_t i, const double* x, std::size_t& action) const {
+  const Flat& n = flat_[i];
+  const std::size_t* kids = children_.data() + n.first_child;
+  switch (n.kind) {
+    case BtKind::Condition: {
+      const double v = x[n.feature];
+      bool ok = false;
+      if (n.op == CompareOp::IsTrue) {
+        ok = v > 0.5;
+      }
+      if (n.op == CompareOp::LessEq) {
+        ok = v <= n.threshold;
+      }
+      if (n.op == CompareOp::Greater) {
+        ok = v > n.threshold;
+      }
+      return ok ? TickStatus::Success : TickStatus::Failure;
+    }
+    case BtKind::Action:
+      if (action == kNoAction) {
+        action = n.action;
+      }
+      return TickStatus::Running;
+    case BtKind::Inverter: {
+      const TickStatus s = tick(kids[0], x, action);
+      if (s == TickStatus::Running) {
+        return s;
+      }
+      return s == TickStatus::Success ? TickStatus::Failure : TickStatus::Success;
+    }
+    case BtKind::RetryUntilSuccessful:
+    case BtKind::Timeout:
+      return tick(kids[0], x, action);
+    case BtKind::Parallel: {
+      std::size_t ok = 0;
+      std::size_t failed = 0;
+      for (std::size_t k = 0; k < n.child_count; ++k) {
+        const TickStatus s = tick(kids[k], x, action);
+        ok += s == TickStatus::Success ? 1 : 0;
+        failed += s == TickStatus::Failure ? 1 : 0;
+      }
+      if (ok >= n.arg) {
+        return TickStatus::Success;
+      }
+      if (failed + n.arg > n.child_count) {
+        return TickStatus::Failure;
+      }
+      return TickStatus::Running;
+    }
+    default:
+      break;
+  }
+  // Sequences stop at the first child that does not succeed, fallbacks at the first that does
+  // not fail.
+  const TickStatus go_on = is_sequence(n.kind) ? TickStatus::Success : TickStatus::Failure;
+  for (std::size_t k = 0; k < n.child_count; ++k) {
+    const TickStatus s = tick(kids[k], x, action);
+    if (s != go_on) {
+      return s;
+    }
+  }
+  return go_on;
+}
+
+Selection BtEvaluator::evaluate(const double* x) const {
+  std::size_t action = kNoAction;
+  Selection s;
+  s.status = tick(0, x, action);
+  if (s.status == TickStatus::Running && action != kNoAction) {
+    s.action = actions_[action];
+  }
+  return s;
+}
+
+std::string BtEvaluator::label(const double* x, const std::string& goal_label) const {
+  Selection s = evaluate(x);
+  if (s.status == TickStatus::Running) {
+    return s.action;
+  }
+  return s.status == TickStatus::Success ? goal_label : std::string();
+}
+
+DatasetScore score_on_dataset(const BtNode& root, const Dataset& d) {
+  const BtEvaluator eval(root, d.features);
+  DatasetScore score;
+  score.rows = d.size();
+  score.nodes = count_nodes(root);
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    if (eval.label(d.rows[i].data(), d.goal_label) == d.labels[i]) {
+      ++score.correct;
+    } else {
+      score.wrong_rows.push_back(i);
+    }
+  }
+  score.accuracy =
+      d.empty() ? 0.0 : static_cast<double>(score.correct) / static_cast<double>(d.size());
+  return score;
+}
+
+}  // namespace btdmp::learn

@@ -1,0 +1,233 @@
+// Algorithm 1 and the demos -> model pipeline.
+#include "btdmp/learn/learn.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+namespace btdmp::learn {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// A file name turned into an identifier part: [A-Za-z0-9_], not starting with a digit.
+std::string stem_id(const std::string& path) {
+  std::string stem = std::filesystem::path(path).stem().string();
+  for (char& c : stem) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9');
+    if (!ok) c = '_';
+  }
+  if (stem.empty() || (stem[0] >= '0' && stem[0] <= '9')) stem = "d" + stem;
+  return stem;
+}
+
+// One identifier stem per demo, made unique with a numeric suffix.
+std::vector<std::string> demo_stems(const std::vector<Demo>& demos) {
+  std::vector<std::string> stems;
+  std::set<std::string> used;
+  for (const Demo& d : demos) {
+    const std::string base = stem_id(d.source);
+    std::string s = base;
+    for (int k = 2; used.count(s) != 0; ++k) s = base + "_" + std::to_string(k);
+    used.insert(s);
+    stems.push_back(s);
+  }
+  return stems;
+}
+
+void check_features(const std::vector<Demo>& demos) {
+  const std::set<std::string> want(demos.front().features.begin(), demos.front().features.end());
+  for (const Demo& d : demos) {
+    const std::set<std::string> have(d.features.begin(), d.features.end());
+    if (have != want) {
+      std::string names;
+      for (const std::string& f : demos.front().features) names += (names.empty() ? "" : ",") + f;
+      throw DemoError(d.source, 1, 0,
+                      "condition columns differ from those of " + demos.front().source + " (" +
+                          (names.empty() ? "none" : names) + ")");
+    }
+  }
+}
+
+LearnSettings settings_of(const LearnOptions& o) {
+  LearnSettings s;
+  s.epsilon = o.segment.epsilon;
+  s.min_split = o.segment.min_split;
+  s.basis = o.grid.basis;
+  s.alpha = o.grid.alpha;
+  s.dtw = o.grid.dtw;
+  s.fit = o.grid.fit;
+  s.orientation_weight = o.grid.orientation_weight;
+  s.threads = resolve_threads(o.grid.threads);
+  return s;
+}
+
+}  // namespace
+
+SegmentationResult segment_trajectory(const PoseSeries& traj, const GridOptions& grid,
+                                      const SegmentOptions& seg, const AttemptCallback& on_attempt) {
+  if (seg.min_split < 3) throw std::invalid_argument("segment_trajectory: min_split must be >= 3");
+  if (!(seg.epsilon >= 0)) throw std::invalid_argument("segment_trajectory: epsilon must be >= 0");
+  const std::size_t n = traj.size();
+  if (n < 2) throw std::invalid_argument("segment_trajectory: a trajectory of < 2 samples");
+  const auto started = std::chrono::steady_clock::now();
+  SegmentationResult out;
+  std::size_t first = 0, last = n - 1;
+  for (;;) {
+    GridResult fit = grid_search(traj, grid, first, last);
+    const std::size_t samples = last - first + 1;
+    Attempt a;
+    a.first = first;
+    a.last = last;
+    a.n_basis = fit.dmp.n_basis;
+    a.alpha = fit.dmp.alpha;
+    a.dtw = fit.dtw;
+    a.dtw_per_sample = fit.dtw / static_cast<double>(samples);
+    a.accepted = a.dtw_per_sample <= seg.epsilon || samples <= seg.min_split;
+    a.seconds = fit.seconds;
+    out.attempts.push_back(a);
+    if (on_attempt) on_attempt(a);
+    if (!a.accepted) {
+      last = first + (last - first) / 2;  // the first half; its end is the next segment's start
+      continue;
+    }
+    out.segments.push_back({first, last, std::move(fit)});
+    if (last == n - 1) break;
+    first = last;
+    last = n - 1;
+  }
+  out.seconds = seconds_since(started);
+  return out;
+}
+
+Model learn_model(const std::vector<Demo>& demos, const LearnOptions& options,
+                  const ProgressCallback& progress) {
+  if (demos.empty()) throw std::invalid_argument("learn_model: no demonstrations");
+  const auto started = std::chrono::steady_clock::now();
+  check_features(demos);
+  const std::vector<std::string> stems = demo_stems(demos);
+  std::vector<std::vector<Trajectory>> trajectories;
+  std::size_t total = 0;
+  for (const Demo& d : demos) {
+    trajectories.push_back(split_trajectories(d, options.demo));
+    total += trajectories.back().size();
+  }
+
+  Model model;
+  model.features = demos.front().features;
+  model.report.settings = settings_of(options);
+  std::size_t index = 0;
+  for (std::size_t di = 0; di < demos.size(); ++di) {
+    const Demo& demo = demos[di];
+    for (const Trajectory& tr : trajectories[di]) {
+      LearnProgress p{index, total, demo.source, nullptr};
+      if (progress) progress(p);
+      TrajectoryReport rep;
+      rep.demo = demo.source;
+      rep.trajectory = tr.index;
+      rep.first = tr.first;
+      rep.last = tr.last;
+      rep.resampled = is_nonuniform(tr.pose);
+      const PoseSeries pose = rep.resampled ? resample_uniform(tr.pose) : tr.pose;
+      SegmentationResult seg = segment_trajectory(pose, options.grid, options.segment,
+                                                  [&](const Attempt& a) {
+                                                    if (!progress) return;
+                                                    p.attempt = &a;
+                                                    progress(p);
+                                                  });
+      ActionChain chain;
+      chain.id = stems[di] + "_t" + std::to_string(tr.index);
+      chain.demo = demo.source;
+      chain.trajectory = tr.index;
+      for (std::size_t f = 0; f < demo.features.size(); ++f) {
+        chain.conditions[demo.features[f]] = tr.conditions[f];
+      }
+      for (std::size_t j = 0; j < seg.segments.size(); ++j) {
+        LearnedSegment& s = seg.segments[j];
+        DmpEntry e;
+        e.id = chain.id + "_s" + std::to_string(j);
+        e.params = std::move(s.fit.dmp);
+        e.start = std::move(s.fit.start);
+        e.segment = {demo.source, tr.index, tr.first + s.first, tr.first + s.last,
+                     pose.t[s.first], pose.t[s.last]};
+        e.dtw = s.fit.dtw;
+        e.dtw_per_sample = s.fit.dtw / static_cast<double>(s.last - s.first + 1);
+        if (j > 0) rep.boundaries.push_back(tr.first + s.first);
+        chain.dmps.push_back(e.id);
+        rep.dmps.push_back(e.id);
+        model.dmps.push_back(std::move(e));
+      }
+      for (Attempt& a : seg.attempts) {  // report demo sample indices
+        a.first += tr.first;
+        a.last += tr.first;
+      }
+      rep.attempts = std::move(seg.attempts);
+      rep.seconds = seg.seconds;
+      model.report.trajectories.push_back(std::move(rep));
+      model.actions.push_back(std::move(chain));
+      ++index;
+    }
+  }
+  model.report.total_seconds = seconds_since(started);
+  return model;
+}
+
+Model learn_files(const std::vector<std::string>& paths, const std::string& out,
+                  const LearnOptions& options, const ProgressCallback& progress) {
+  std::vector<Demo> demos;
+  demos.reserve(paths.size());
+  for (const std::string& p : paths) demos.push_back(load_demo(p, options.demo));
+  Model model = learn_model(demos, options, progress);
+  save_model(model, out);
+  return model;
+}
+
+PoseSeries rollout_chain(const Model& model, const ActionChain& chain, int substeps,
+                         std::vector<std::size_t>* boundaries) {
+  if (chain.dmps.empty()) throw ModelError("action '" + chain.id + "' has no DMP");
+  PoseSeries out;
+  StartState state;
+  if (boundaries != nullptr) boundaries->clear();
+  for (std::size_t j = 0; j < chain.dmps.size(); ++j) {
+    const DmpEntry* e = model.find_dmp(chain.dmps[j]);
+    if (e == nullptr) throw ModelError("action '" + chain.id + "': unknown DMP '" + chain.dmps[j] + "'");
+    const std::size_t samples = e->segment.last - e->segment.first + 1;
+    const double dt = e->params.tau / static_cast<double>(samples - 1);
+    std::vector<StartState> states;
+    const PoseSeries part = rollout(e->params, j == 0 ? e->start : state, dt, samples, substeps,
+                                    e->segment.t_first, &states);
+    state = states.back();
+    if (j == 0) {
+      out = part;
+      continue;
+    }
+    if (part.pos_dims != out.pos_dims || part.has_orientation != out.has_orientation) {
+      throw ModelError("action '" + chain.id + "': its DMPs differ in dimensions");
+    }
+    if (boundaries != nullptr) boundaries->push_back(out.size() - 1);
+    const auto old_rows = static_cast<Eigen::Index>(out.size());
+    const auto add = static_cast<Eigen::Index>(samples - 1);
+    out.t.insert(out.t.end(), part.t.begin() + 1, part.t.end());
+    out.position.conservativeResize(old_rows + add, Eigen::NoChange);
+    out.position.bottomRows(add) = part.position.bottomRows(add);
+    if (out.has_orientation) {
+      out.quaternion.conservativeResize(old_rows + add, Eigen::NoChange);
+      out.quaternion.bottomRows(add) = part.quaternion.bottomRows(add);
+      // Keep the sign continuous across the hand-over.
+      for (Eigen::Index k = old_rows; k < old_rows + add; ++k) {
+        if (out.quaternion.row(k).dot(out.quaternion.row(k - 1)) < 0) {
+          out.quaternion.row(k) *= -1.0;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace btdmp::learn

@@ -1,0 +1,192 @@
+// D of a model, the model's tree, and merging models (combined demonstrations).
+#include "btdmp/learn/model_bt.hpp"
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+namespace btdmp::learn {
+namespace {
+
+// `id` if free, else "<id>_m<k>", then "<id>_m<k>_2", ...; the result is taken.
+std::string take_unique(const std::string& id, std::size_t k, std::set<std::string>& taken) {
+  std::string candidate = id;
+  if (taken.count(candidate) != 0) {
+    const std::string base = id + "_m" + std::to_string(k);
+    candidate = base;
+    for (std::size_t n = 2; taken.count(candidate) != 0; ++n) {
+      candidate = base + "_" + std::to_string(n);
+    }
+  }
+  taken.insert(candidate);
+  return candidate;
+}
+
+std::string model_name(const std::vector<std::string>& names, std::size_t k) {
+  return k < names.size() ? names[k] : "model " + std::to_string(k);
+}
+
+nlohmann::json dataset_json(const Dataset& d) {
+  return {{"features", d.features}, {"rows", d.rows}, {"labels", d.labels}};
+}
+
+}  // namespace
+
+Dataset dataset_from_model(const Model& model, const ModelDatasetOptions& options) {
+  Dataset d;
+  d.features = model.features;
+  d.goal_label = options.goal_label;
+  // Last trajectory and number of trajectories of every demo.
+  std::map<std::string, std::pair<std::size_t, std::size_t>> demos;
+  for (const ActionChain& a : model.actions) {
+    auto [it, fresh] = demos.try_emplace(a.demo, a.trajectory, 0);
+    it->second.first = std::max(it->second.first, a.trajectory);
+    ++it->second.second;
+  }
+  for (const ActionChain& a : model.actions) {
+    if (a.id == options.goal_label) {
+      throw DatasetError("action '" + a.id + "' has the name of the goal label; choose another " +
+                         "goal label");
+    }
+    std::vector<double> row;
+    row.reserve(d.features.size());
+    for (const std::string& f : d.features) {
+      const auto it = a.conditions.find(f);
+      if (it != a.conditions.end()) {
+        row.push_back(it->second);
+      } else if (options.fill_missing) {
+        row.push_back(*options.fill_missing);
+      } else {
+        throw DatasetError("action '" + a.id + "' has no value for feature '" + f +
+                           "' (set a fill value for missing features)");
+      }
+    }
+    const auto& [last, count] = demos.at(a.demo);
+    const bool goal = options.final_trajectory_is_goal && count >= 2 && a.trajectory == last;
+    d.add_row(std::move(row), goal ? options.goal_label : a.id);
+  }
+  return d;
+}
+
+BtLearnResult learn_model_bt(Model& model, const ModelBtOptions& options) {
+  const Dataset d = dataset_from_model(model, options.dataset);
+  BtLearnResult result = learn_bt(d, options.learn);
+  model.bt = result.tree;
+  nlohmann::json report;
+  to_json(report, result.report);
+  report["dataset"] = dataset_json(d);
+  report["goal_rule"] = options.dataset.final_trajectory_is_goal
+                            ? "the last trajectory of each demo (of two or more) is its goal"
+                            : "none: every trajectory is an action";
+  model.report.bt = std::move(report);
+  return result;
+}
+
+MergeResult merge_models(const std::vector<Model>& models, const std::vector<std::string>& names,
+                         const MergeOptions& options) {
+  if (models.empty()) {
+    throw ModelError("merge: no models given");
+  }
+  MergeResult out;
+  Model& m = out.model;
+  for (const Model& in : models) {
+    for (const std::string& f : in.features) {
+      if (std::find(m.features.begin(), m.features.end(), f) == m.features.end()) {
+        m.features.push_back(f);
+      }
+    }
+  }
+  const std::optional<double> fill = options.bt.dataset.fill_missing;
+  std::set<std::string> dmp_ids;
+  std::set<std::string> action_ids;
+  std::set<std::string> demo_names;
+  m.report.settings = models.front().report.settings;
+  for (std::size_t k = 0; k < models.size(); ++k) {
+    const Model& in = models[k];
+    for (const std::string& f : m.features) {
+      if (std::find(in.features.begin(), in.features.end(), f) == in.features.end() && !fill) {
+        throw ModelError("merge: " + model_name(names, k) + " has no feature '" + f +
+                         "' that another model has; give a value for missing features " +
+                         "(--fill-missing) or learn it with that feature");
+      }
+    }
+    std::map<std::string, std::string> dmp_map;
+    for (const DmpEntry& e : in.dmps) {
+      DmpEntry copy = e;
+      copy.id = take_unique(e.id, k, dmp_ids);
+      if (copy.id != e.id) {
+        out.dmps.push_back({k, e.id, copy.id});
+      }
+      dmp_map[e.id] = copy.id;
+      m.dmps.push_back(std::move(copy));
+    }
+    std::map<std::string, std::string> demo_map;
+    std::set<std::string> own_demos;
+    for (const ActionChain& a : in.actions) {
+      own_demos.insert(a.demo);
+    }
+    for (const TrajectoryReport& t : in.report.trajectories) {
+      own_demos.insert(t.demo);
+    }
+    for (const DmpEntry& e : in.dmps) {
+      own_demos.insert(e.segment.demo);
+    }
+    for (const std::string& demo : own_demos) {
+      demo_map[demo] = take_unique(demo, k, demo_names);
+      if (demo_map[demo] != demo) {
+        out.demos.push_back({k, demo, demo_map[demo]});
+      }
+    }
+    auto rename_dmp = [&](const std::string& id) {
+      const auto it = dmp_map.find(id);
+      return it == dmp_map.end() ? id : it->second;
+    };
+    for (std::size_t i = m.dmps.size() - in.dmps.size(); i < m.dmps.size(); ++i) {
+      m.dmps[i].segment.demo = demo_map[m.dmps[i].segment.demo];
+    }
+    for (const ActionChain& a : in.actions) {
+      ActionChain copy = a;
+      copy.id = take_unique(a.id, k, action_ids);
+      if (copy.id != a.id) {
+        out.actions.push_back({k, a.id, copy.id});
+      }
+      for (std::string& d : copy.dmps) {
+        d = rename_dmp(d);
+      }
+      copy.demo = demo_map[a.demo];
+      for (const std::string& f : m.features) {
+        if (copy.conditions.count(f) == 0 && fill) {
+          copy.conditions[f] = *fill;
+        }
+      }
+      m.actions.push_back(std::move(copy));
+    }
+    for (const TrajectoryReport& t : in.report.trajectories) {
+      TrajectoryReport copy = t;
+      copy.demo = demo_map[t.demo];
+      for (std::string& d : copy.dmps) {
+        d = rename_dmp(d);
+      }
+      m.report.trajectories.push_back(std::move(copy));
+    }
+    m.report.total_seconds += in.report.total_seconds;
+  }
+  out.bt = learn_model_bt(m, options.bt);
+  return out;
+}
+
+ActionTable action_table(const Model& model) {
+  ActionTable table;
+  for (const ActionChain& a : model.actions) {
+    auto& chain = table[a.id];
+    for (const std::string& id : a.dmps) {
+      const DmpEntry* e = model.find_dmp(id);
+      chain.push_back({id, e ? e->params.n_basis : 0, e ? e->params.alpha : 0.0});
+    }
+  }
+  return table;
+}
+
+}  // namespace btdmp::learn

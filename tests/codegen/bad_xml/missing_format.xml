@@ -1,0 +1,3 @@
+<root main_tree_to_execute="T">
+ <BehaviorTree ID="T"><Action ID="DMP" dmp="scoop"/></BehaviorTree>
+</root>

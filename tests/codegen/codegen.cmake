@@ -1,0 +1,76 @@
+# Codegen tests beyond the Catch2 sources (included from tests/CMakeLists.txt, after
+# btdmp_add_test_suite(codegen_tests ...)):
+#   - the test model, learned in the build from a synthetic demo, compiled into codegen_tests
+#     with btdmp_add_model (so the suite runs the real generated tables);
+#   - a float build of the same tables and of the runtime (float_driver), which the equivalence
+#     test runs;
+#   - the generated tables and the runtime compiled for Cortex-M4F when arm-none-eabi-g++ exists;
+#   - the install + find_package(btdmp) consumer test (tests/package).
+set(codegen_dir ${CMAKE_CURRENT_BINARY_DIR}/codegen)
+set(codegen_model ${codegen_dir}/eq_model.json)
+
+add_executable(codegen_make_test_model codegen/support/make_test_model.cpp)
+target_link_libraries(codegen_make_test_model PRIVATE btdmp::learn btdmp_warnings)
+add_custom_command(
+  OUTPUT ${codegen_model}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${codegen_dir}
+  COMMAND codegen_make_test_model ${codegen_model}
+  DEPENDS codegen_make_test_model
+  COMMENT "Learning the codegen test model from a synthetic demo"
+  VERBATIM)
+
+btdmp_add_model(codegen_tests NAME eq MODEL ${codegen_model})
+target_include_directories(codegen_tests PRIVATE codegen/support)
+target_compile_definitions(codegen_tests PRIVATE
+  BTDMP_CODEGEN_TEST_MODEL="${codegen_model}"
+  BTDMP_CODEGEN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/codegen"
+  BTDMP_CODEGEN_SCRATCH="${codegen_dir}/scratch")
+set(codegen_generated ${CMAKE_CURRENT_BINARY_DIR}/btdmp_models/eq)
+
+# The float build: its own copy of the runtime with BTDMP_REAL_FLOAT, and the same generated .cpp
+# (regenerated into a separate folder so that no two targets share one custom command).
+if(BTDMP_REAL STREQUAL "double")
+  get_target_property(runtime_sources btdmp_runtime SOURCES)
+  get_target_property(runtime_dir btdmp_runtime SOURCE_DIR)
+  list(TRANSFORM runtime_sources PREPEND ${runtime_dir}/)
+  add_library(codegen_runtime_float STATIC ${runtime_sources})
+  target_include_directories(codegen_runtime_float PUBLIC ${runtime_dir}/include)
+  target_compile_definitions(codegen_runtime_float PUBLIC BTDMP_REAL_FLOAT EIGEN_NO_MALLOC)
+  target_compile_options(codegen_runtime_float PRIVATE -fno-exceptions -fno-rtti)
+  target_link_libraries(codegen_runtime_float PUBLIC Eigen3::Eigen PRIVATE btdmp_warnings)
+
+  set(float_dir ${codegen_dir}/float)
+  add_custom_command(
+    OUTPUT ${float_dir}/eq_model.hpp ${float_dir}/eq_model.cpp
+    COMMAND btdmp codegen ${codegen_model} --name eq --out-dir ${float_dir} --quiet
+    DEPENDS ${codegen_model} btdmp
+    COMMENT "btdmp codegen: eq tables for the float driver"
+    VERBATIM)
+  add_executable(codegen_float_driver codegen/support/float_driver.cpp ${float_dir}/eq_model.cpp)
+  target_include_directories(codegen_float_driver PRIVATE ${float_dir} codegen/support)
+  target_compile_options(codegen_float_driver PRIVATE -fno-exceptions -fno-rtti)
+  target_link_libraries(codegen_float_driver PRIVATE codegen_runtime_float btdmp_warnings)
+  add_dependencies(codegen_tests codegen_float_driver)
+  target_compile_definitions(codegen_tests PRIVATE
+    BTDMP_CODEGEN_FLOAT_DRIVER="$<TARGET_FILE:codegen_float_driver>")
+endif()
+
+find_program(BTDMP_ARM_CXX arm-none-eabi-g++)
+if(BTDMP_ARM_CXX)
+  get_target_property(eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+  add_test(NAME "codegen: generated tables and runtime build for Cortex-M4F (arm-none-eabi-g++)"
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/codegen/arm-build.sh ${BTDMP_ARM_CXX}
+                   ${eigen_include} ${PROJECT_SOURCE_DIR}/runtime ${codegen_generated}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/codegen/support/arm_main.cpp
+                   ${codegen_dir}/arm)
+else()
+  message(STATUS "arm-none-eabi-g++ not found: the Cortex-M4F codegen test is skipped")
+endif()
+
+add_test(NAME "codegen: installed package builds and rebuilds a find_package(btdmp) consumer"
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/package/run-package-test.sh ${CMAKE_COMMAND}
+                 ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/package/consumer
+                 ${CMAKE_CURRENT_BINARY_DIR}/package-test)
+set_tests_properties(
+  "codegen: installed package builds and rebuilds a find_package(btdmp) consumer"
+  PROPERTIES TIMEOUT 1800)

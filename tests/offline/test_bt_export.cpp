@@ -1,0 +1,174 @@
+// Renderings: terminal text (exact), BehaviorTree.CPP v4 XML (parsed back independently) and DOT.
+#include <string>
+
+#include <tinyxml2.h>
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "btdmp/learn/bt_export.hpp"
+
+using namespace btdmp::learn;
+
+namespace {
+
+BtNode act(const char* a) {
+  BtNode n;
+  n.kind = BtKind::Action;
+  n.action = a;
+  return n;
+}
+
+BtNode cond(const std::string& f, CompareOp op = CompareOp::IsTrue, double t = 0.5) {
+  BtNode n;
+  n.kind = BtKind::Condition;
+  n.feature = f;
+  n.op = op;
+  n.threshold = t;
+  return n;
+}
+
+BtNode with(BtKind k, std::vector<BtNode> children, std::uint32_t arg = 0) {
+  BtNode n;
+  n.kind = k;
+  n.children = std::move(children);
+  n.arg = arg;
+  return n;
+}
+
+BtNode sample() {
+  return with(
+      BtKind::ReactiveFallback,
+      {with(BtKind::Sequence, {cond("S1"), cond("x", CompareOp::LessEq, 0.1 + 0.2)}),
+       with(BtKind::ReactiveSequence, {cond("y", CompareOp::Greater, -2.5), act("a")}), act("b")});
+}
+
+// XML -> BtNode, written for this test from the dialect in bt_export.hpp.
+BtNode from_xml(const tinyxml2::XMLElement& e) {
+  BtNode n;
+  const std::string name = e.Name();
+  if (name == "Condition") {
+    n.kind = BtKind::Condition;
+    const std::string id = e.Attribute("ID");
+    n.op = id == "IsTrue"   ? CompareOp::IsTrue
+           : id == "LessEq" ? CompareOp::LessEq
+                            : CompareOp::Greater;
+    n.feature = e.Attribute("feature");
+    if (n.op != CompareOp::IsTrue) {
+      n.threshold = std::stod(e.Attribute("threshold"));
+    }
+    REQUIRE((n.op != CompareOp::IsTrue || e.Attribute("threshold") == nullptr));
+  } else if (name == "Action") {
+    REQUIRE(std::string(e.Attribute("ID")) == "DMP");
+    n.kind = BtKind::Action;
+    n.action = e.Attribute("dmp");
+  } else {
+    n.kind = bt_kind_from_string(name);
+  }
+  if (n.kind == BtKind::Parallel) {
+    n.arg = e.UnsignedAttribute("success_count");
+  }
+  if (n.kind == BtKind::RetryUntilSuccessful) {
+    n.arg = e.UnsignedAttribute("num_attempts");
+  }
+  if (n.kind == BtKind::Timeout) {
+    n.arg = e.UnsignedAttribute("msec");
+  }
+  for (const auto* c = e.FirstChildElement(); c != nullptr; c = c->NextSiblingElement()) {
+    n.children.push_back(from_xml(*c));
+  }
+  return n;
+}
+
+nlohmann::json as_json(const BtNode& n) {
+  nlohmann::json j;
+  to_json(j, n);
+  return j;
+}
+
+std::size_t count(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) {
+    ++n;
+  }
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("terminal rendering: box drawing, py_trees markers, DMP chains", "[bt_export]") {
+  ActionTable table;
+  table["a"] = {{"a_s0", 30, 5}, {"a_s1", 20, 2.5}};
+  const std::string want =
+      "[?] ReactiveFallback\n"
+      "\u251c\u2500\u2500 [o] Sequence\n"
+      "\u2502   \u251c\u2500\u2500 -? S1\n"
+      "\u2502   \u2514\u2500\u2500 -? x <= 0.30000000000000004\n"
+      "\u251c\u2500\u2500 [o] ReactiveSequence\n"
+      "\u2502   \u251c\u2500\u2500 -? y > -2.5\n"
+      "\u2502   \u2514\u2500\u2500 --> a  [a_s0 N=30 \u03b1=5, a_s1 N=20 \u03b1=2.5]\n"
+      "\u2514\u2500\u2500 --> b\n";
+  CHECK(render_text(sample(), table) == want);
+  const BtNode par =
+      with(BtKind::Parallel,
+           {with(BtKind::Inverter, {cond("p")}), with(BtKind::Timeout, {act("c")}, 250)}, 1);
+  CHECK(render_text(par) ==
+        "[||] Parallel 1/2\n"
+        "\u251c\u2500\u2500 -^- Inverter\n"
+        "\u2502   \u2514\u2500\u2500 -? p\n"
+        "\u2514\u2500\u2500 -^- Timeout 250 ms\n"
+        "    \u2514\u2500\u2500 --> c\n");
+}
+
+TEST_CASE("BT.CPP v4 XML: root, tree, node model; reads back to the same tree", "[bt_export]") {
+  BtNode t = sample();
+  t.children.push_back(with(BtKind::Parallel,
+                            {with(BtKind::RetryUntilSuccessful, {act("r")}, 3),
+                             with(BtKind::Timeout, {act("s")}, 900), act("u")},
+                            2));
+  t.children[0].children[0].feature = "odd <name> & \"quotes\"";
+  const std::string xml = to_btcpp_xml(t);
+  tinyxml2::XMLDocument doc;
+  REQUIRE(doc.Parse(xml.c_str()) == tinyxml2::XML_SUCCESS);
+  const auto* root = doc.FirstChildElement("root");
+  REQUIRE(root != nullptr);
+  CHECK(std::string(root->Attribute("BTCPP_format")) == "4");
+  CHECK(std::string(root->Attribute("main_tree_to_execute")) == "MainTree");
+  const auto* tree = root->FirstChildElement("BehaviorTree");
+  REQUIRE(tree != nullptr);
+  CHECK(std::string(tree->Attribute("ID")) == "MainTree");
+  const auto* top = tree->FirstChildElement();
+  REQUIRE(top != nullptr);
+  CHECK(top->NextSiblingElement() == nullptr);
+  CHECK(as_json(from_xml(*top)) == as_json(t));
+  const auto* par = top->LastChildElement("Parallel");
+  REQUIRE(par != nullptr);
+  CHECK(par->UnsignedAttribute("failure_count") == 2);  // N - M + 1 = 3 - 2 + 1
+
+  const auto* model = root->FirstChildElement("TreeNodesModel");
+  REQUIRE(model != nullptr);
+  std::map<std::string, std::vector<std::string>> ports;
+  for (const auto* e = model->FirstChildElement(); e != nullptr; e = e->NextSiblingElement()) {
+    auto& p = ports[std::string(e->Name()) + "/" + e->Attribute("ID")];
+    for (const auto* q = e->FirstChildElement("input_port"); q; q = q->NextSiblingElement()) {
+      p.push_back(q->Attribute("name"));
+    }
+  }
+  using V = std::vector<std::string>;
+  CHECK(ports == std::map<std::string, V>{{"Action/DMP", V{"dmp"}},
+                                          {"Condition/IsTrue", V{"feature"}},
+                                          {"Condition/LessEq", V{"feature", "threshold"}},
+                                          {"Condition/Greater", V{"feature", "threshold"}}});
+}
+
+TEST_CASE("DOT: one node statement per node, one edge per child", "[bt_export]") {
+  ActionTable table;
+  table["a"] = {{"a_s0", 30, 5}};
+  const std::string dot = to_dot(sample(), table);
+  CHECK(dot.rfind("digraph bt {", 0) == 0);
+  CHECK(dot.back() == '\n');
+  CHECK(count(dot, " [shape=") == 8);
+  CHECK(count(dot, " -> n") == 7);
+  CHECK(count(dot, "shape=ellipse") == 3);
+  CHECK(count(dot, "a_s0 N=30") == 1);
+  CHECK(condition_text(cond("x", CompareOp::Greater, 1.25)) == "x > 1.25");
+}

@@ -1,0 +1,38 @@
+// Plays the generated model until its tree succeeds (feature at_goal is raised once the command
+// is within 1 mm of the DMP goal) and prints the model hash and the end pose.
+#include <cmath>
+#include <cstdio>
+
+#include "btdmp/rt/controller.hpp"
+#include "reach_model.hpp"
+
+namespace {
+btdmp::rt::Controller<reach_capacity> controller;
+}
+
+int main() {
+  const btdmp::rt::Model& model = reach_model();
+  if (controller.init(model, btdmp::rt::Config{}) != btdmp::rt::InitError::Ok) {
+    std::printf("init failed: %s\n", btdmp::rt::to_string(controller.model_error()));
+    return 1;
+  }
+  const btdmp::rt::real* goal = model.params + model.dmps[0].goal_offset;
+  btdmp::rt::Inputs in{};
+  in.quaternion[0] = 1;
+  btdmp::rt::Outputs out{};
+  for (unsigned k = 0; k < 5000; ++k) {
+    in.now_us = 1000u * (k + 1);
+    in.stamp_us = in.now_us;
+    controller.step(in, out);
+    const double dx = double(out.position[0] - goal[0]), dy = double(out.position[1] - goal[1]);
+    in.features[0] = std::sqrt(dx * dx + dy * dy) < 1e-3 ? 1 : 0;
+    if (out.status == btdmp::rt::Status::Success) {
+      std::printf("hash %016llx success after %u cycles at (%.4f, %.4f)\n",
+                  static_cast<unsigned long long>(reach_model_hash), k + 1, double(out.position[0]),
+                  double(out.position[1]));
+      return 0;
+    }
+  }
+  std::printf("hash %016llx: no success\n", static_cast<unsigned long long>(reach_model_hash));
+  return 1;
+}
