@@ -1,6 +1,8 @@
 // Algorithm 1 and the demos -> model pipeline.
 #include "btdmp/learn/learn.hpp"
 
+#include "btdmp/learn/model_bt.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -184,6 +186,9 @@ Model learn_files(const std::vector<std::string>& paths, const std::string& out,
   demos.reserve(paths.size());
   for (const std::string& p : paths) demos.push_back(load_demo(p, options.demo));
   Model model = learn_model(demos, options, progress);
+  // Both stages: with condition columns the tree over them is learned too, so the model written
+  // is complete and runnable. Demos without conditions (LASA shapes) have no decisions to learn.
+  if (!model.features.empty()) learn_model_bt(model);
   save_model(model, out);
   return model;
 }

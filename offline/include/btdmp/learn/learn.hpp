@@ -57,13 +57,15 @@ struct LearnProgress {
 };
 using ProgressCallback = std::function<void(const LearnProgress&)>;
 
-// Splits every demo into trajectories, segments and fits each, and assembles the model (no BT).
+// Splits every demo into trajectories, segments and fits each, and assembles the model (no BT:
+// learn_files adds it).
 // All demos must have the same set of condition columns. Throws DemoError or
 // std::invalid_argument.
 Model learn_model(const std::vector<Demo>& demos, const LearnOptions& options,
                   const ProgressCallback& progress = {});
 
-// Loads every file first (so a bad file fails before any work), learns, and writes `out`
+// Loads every file first (so a bad file fails before any work), learns the DMPs and, when the
+// demos have condition columns, the behaviour tree (learn_model_bt), and writes `out`
 // atomically: on any error no file is written and an existing `out` is left as it was.
 Model learn_files(const std::vector<std::string>& demo_paths, const std::string& out,
                   const LearnOptions& options, const ProgressCallback& progress = {});
