@@ -8,7 +8,7 @@
 namespace btdmp::rt {
 
 enum class TraceKind : std::uint8_t {
-  NodeStatus,    // id = node index, value = new Status
+  NodeStatus,    // id = node index, value = the Status it changed to
   ActionSwitch,  // id = action index now playing (0xFFFF = none), value = DMP index within chain
   Fault,         // id = 0, value = FaultCode
 };
