@@ -250,8 +250,8 @@ void factor_branches(std::vector<BtNode>& kids, std::size_t start) {
   }
 }
 
-// The branch of pending class i when the classes in `placed` (a bit mask over pending
-// classes) come before it: its condition minimised with their regions, and the goal's, as
+// The branch of pending class i when the classes in `placed` (flags over pending classes)
+// come before it: its condition minimised with their regions, and the goal's, as
 // don't-cares. Memoised: the orderings below ask for the same pairs many times.
 struct Candidate {
   std::size_t nodes = 0;
@@ -270,15 +270,15 @@ class BranchCosts {
         classes_(classes),
         options_(options) {}
 
-  const Candidate& get(std::size_t i, std::uint64_t placed) {
-    const auto key = std::make_pair(i, placed);
+  const Candidate& get(std::size_t i, const std::vector<bool>& placed) {
+    auto key = std::make_pair(i, placed);
     if (const auto it = memo_.find(key); it != memo_.end()) {
       return it->second;
     }
     std::vector<Cube> dc = goal_;
     std::vector<Cube> off;  // the classes still to come after this branch
     for (std::size_t j = 0; j < pending_.size(); ++j) {
-      auto& to = (placed >> j & 1U) ? dc : off;
+      auto& to = placed[j] ? dc : off;
       if (j != i) {
         to.insert(to.end(), on_[pending_[j]].begin(), on_[pending_[j]].end());
       }
@@ -289,7 +289,7 @@ class BranchCosts {
       c.condition.terms.push_back(space_.term(cube));
     }
     c.nodes = count_nodes(branch_node(space_, c.condition));
-    return memo_.emplace(key, std::move(c)).first->second;
+    return memo_.emplace(std::move(key), std::move(c)).first->second;
   }
 
  private:
@@ -299,8 +299,16 @@ class BranchCosts {
   const std::vector<std::size_t>& pending_;
   const std::vector<std::string>& classes_;
   MinimizeOptions options_;
-  std::map<std::pair<std::size_t, std::uint64_t>, Candidate> memo_;
+  std::map<std::pair<std::size_t, std::vector<bool>>, Candidate> memo_;
 };
+
+std::vector<bool> flags(std::size_t mask, std::size_t n) {
+  std::vector<bool> f(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    f[i] = (mask >> i & 1U) != 0;
+  }
+  return f;
+}
 
 // The order of n branches with the fewest nodes in all: dynamic programming over the set of
 // branches already placed (a branch's cost depends only on that set). Ties: lower indices first.
@@ -314,12 +322,13 @@ std::vector<std::size_t> order_exact(BranchCosts& costs, std::size_t n) {
     if (best[mask] == kInf) {
       continue;
     }
+    const std::vector<bool> placed = flags(mask, n);
     for (std::size_t i = 0; i < n; ++i) {
-      if (mask >> i & 1U) {
+      if (placed[i]) {
         continue;
       }
       const std::size_t next = mask | std::size_t{1} << i;
-      const std::size_t v = best[mask] + costs.get(i, mask).nodes;
+      const std::size_t v = best[mask] + costs.get(i, placed).nodes;
       if (v < best[next]) {
         best[next] = v;
         last[next] = i;
@@ -337,11 +346,11 @@ std::vector<std::size_t> order_exact(BranchCosts& costs, std::size_t n) {
 // Greedy: next the branch that is smallest given those already placed. Ties: lower index.
 std::vector<std::size_t> order_greedy(BranchCosts& costs, std::size_t n) {
   std::vector<std::size_t> order;
-  std::uint64_t placed = 0;
+  std::vector<bool> placed(n, false);
   while (order.size() < n) {
     std::size_t best = n;
     for (std::size_t i = 0; i < n; ++i) {
-      if (placed >> i & 1U) {
+      if (placed[i]) {
         continue;
       }
       if (best == n || costs.get(i, placed).nodes < costs.get(best, placed).nodes) {
@@ -349,7 +358,7 @@ std::vector<std::size_t> order_greedy(BranchCosts& costs, std::size_t n) {
       }
     }
     order.push_back(best);
-    placed |= std::uint64_t{1} << best;
+    placed[best] = true;
   }
   return order;
 }
@@ -522,15 +531,21 @@ BuiltBt build_bt(const DecisionTree& dt, const Dataset& d, const BtBuildOptions&
   std::stable_sort(pending.begin(), pending.end(),
                    [&](std::size_t a, std::size_t b) { return last_row[a] > last_row[b]; });
   BranchCosts costs(space, on, dc, pending, dt.classes, options.minimize);
-  const std::vector<std::size_t> order = pending.size() <= options.exact_order_max_classes
-                                             ? order_exact(costs, pending.size())
-                                             : order_greedy(costs, pending.size());
-  std::uint64_t placed = 0;
+  std::vector<std::size_t> order(pending.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    order[i] = i;  // the preferred order, kept beyond greedy_order_max_classes
+  }
+  if (pending.size() <= options.exact_order_max_classes) {
+    order = order_exact(costs, pending.size());
+  } else if (pending.size() <= options.greedy_order_max_classes) {
+    order = order_greedy(costs, pending.size());
+  }
+  std::vector<bool> placed(pending.size(), false);
   for (std::size_t i : order) {
     const Candidate& b = costs.get(i, placed);
     kids.push_back(branch_node(space, b.condition));
     out.branches.push_back(b.condition);
-    placed |= std::uint64_t{1} << i;
+    placed[i] = true;
   }
   if (options.factor_branches) {
     factor_branches(kids, first_action);

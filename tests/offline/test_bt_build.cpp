@@ -171,3 +171,25 @@ TEST_CASE("a tree that predicts the goal everywhere cannot act: a clear error",
   d.add_row({0}, "push");
   CHECK_THROWS_WITH(learn_bt(d), Catch::Contains("predicts the goal label 'GOAL' in every state"));
 }
+
+TEST_CASE("many classes: greedy order beyond 8, preferred order beyond 24", "[bt_build]") {
+  // Every state of 7 booleans up to `classes` gets its own label: each branch needs its state.
+  for (const int classes : {12, 100}) {
+    Dataset d;
+    d.features = {"a", "b", "c", "d", "e", "f", "g"};
+    for (int s = 0; s < classes; ++s) {
+      std::vector<double> x;
+      x.reserve(7);
+      for (int f = 0; f < 7; ++f) {
+        x.push_back((s >> f) & 1);
+      }
+      std::string label = "s";
+      label += std::to_string(s);
+      d.add_row(x, label);
+    }
+    const BtLearnResult r = learn_bt(d);
+    INFO(classes << " classes");
+    CHECK(r.report.accuracy == 1.0);
+    CHECK(r.tree.children.size() >= 2);
+  }
+}

@@ -103,7 +103,7 @@ TEST_CASE("parallel: M of N", "[bt_eval]") {
   CHECK(run(par(1), 0, 1).status == TickStatus::Success);
 }
 
-TEST_CASE("unknown features are an error; scores count labels", "[bt_eval]") {
+TEST_CASE("unknown features are an error, scores count labels", "[bt_eval]") {
   CHECK_THROWS_WITH(BtEvaluator(cond("zz"), kFeatures), Catch::Contains("'zz'"));
   const BtNode t = with(BtKind::ReactiveFallback,
                         {with(BtKind::ReactiveSequence, {cond("p"), act("A")}), act("B")});

@@ -119,7 +119,7 @@ TEST_CASE("terminal rendering: box drawing, py_trees markers, DMP chains", "[bt_
         "    \u2514\u2500\u2500 --> c\n");
 }
 
-TEST_CASE("BT.CPP v4 XML: root, tree, node model; reads back to the same tree", "[bt_export]") {
+TEST_CASE("BT.CPP v4 XML: root, tree, node model, read back to the same tree", "[bt_export]") {
   BtNode t = sample();
   t.children.push_back(with(BtKind::Parallel,
                             {with(BtKind::RetryUntilSuccessful, {act("r")}, 3),

@@ -58,7 +58,7 @@ TEST_CASE("numeric splits sit at the midpoint between seen values", "[cart]") {
   CHECK(t.depth() == 1);
 }
 
-TEST_CASE("the split of least weighted Gini wins; ties go to the lower feature", "[cart]") {
+TEST_CASE("the split of least weighted Gini wins, ties go to the lower feature", "[cart]") {
   Dataset d;
   d.features = {"noisy", "clean", "clean2"};
   // noisy: left {A, A, B} right {B}: 3 * 4/9 = 1.33; clean and clean2 separate perfectly (0).

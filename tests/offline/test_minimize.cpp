@@ -208,7 +208,7 @@ void compare_with_brute_force(const CubeSpace& s, unsigned seed, int cases) {
 
 }  // namespace
 
-TEST_CASE("consensus finds the redundant prime of ab + !a c; the cover drops it", "[minimize]") {
+TEST_CASE("consensus finds the redundant prime of ab + !a c, the cover drops it", "[minimize]") {
   const CubeSpace s = booleans(3);
   const std::vector<Cube> on = cubes_of(s, {{pos(0), pos(1)}, {neg(0), pos(2)}});
   std::vector<Cube> primes = prime_implicants(s, on);

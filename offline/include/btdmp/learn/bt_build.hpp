@@ -13,9 +13,10 @@
 // to several products are factored out (a Sequence around a Fallback). Branches are ordered to
 // make the tree smallest: exactly (dynamic programming over the set of branches placed before)
 // for up to BtBuildOptions::exact_order_max_classes classes, else greedily (next the smallest
-// branch given those placed). Ties: the class whose last row in D is later, i.e. nearer the end
-// of a demonstration, first; then class order. Action branches are ReactiveSequences so their
-// conditions are re-checked on every tick while the action runs.
+// branch given those placed) up to greedy_order_max_classes, else in the preferred order. The
+// preferred order, which also breaks ties: the class whose last row in D is later, i.e. nearer
+// the end of a demonstration, first; then class order. Action branches are ReactiveSequences so
+// their conditions are re-checked on every tick while the action runs.
 //
 // The result is checked against the tree on every row of D and on every cell of the threshold
 // grid (random cells when the grid has more than 20 literals); a mismatch throws
@@ -42,6 +43,8 @@ struct BtBuildOptions {
   // Order the action branches optimally (over all orders, by dynamic programming on the set of
   // branches placed before) up to this many classes; greedily beyond.
   std::size_t exact_order_max_classes = 8;
+  // Up to this many, greedily (k^2 / 2 minimisations); beyond, the preferred order (see above).
+  std::size_t greedy_order_max_classes = 24;
   std::size_t exhaustive_literals = 20;  // verify every grid cell up to this many literals
   std::size_t verify_samples = 4096;     // random cells beyond that
   std::uint64_t verify_seed = 0x5eed;
