@@ -247,7 +247,56 @@ class Canonical {
   std::string bytes_;
 };
 
+bool float_positive_finite(double v) {
+  const float f = static_cast<float>(v);
+  return std::isfinite(f) && f > 0.0f;
+}
+
 }  // namespace
+
+void check_float_rounding(const Tables& t) {
+  for (const ConditionRow& c : t.conditions) {
+    if (!std::isfinite(static_cast<float>(c.threshold))) {
+      throw GenError("a condition threshold overflows float; generate double tables only");
+    }
+  }
+  for (std::size_t d = 0; d < t.dmps.size(); ++d) {
+    const DmpRow& r = t.dmps[d];
+    const std::string what = "DMP '" + t.dmp_ids[d] + "'";
+    if (!float_positive_finite(r.alpha) || !float_positive_finite(r.k) ||
+        !float_positive_finite(r.tau)) {
+      throw GenError(what + ": alpha, K or tau is not a positive finite float");
+    }
+    const std::size_t dims = r.pos_dims + (r.has_orientation ? 3u : 0u);
+    const std::size_t goal = r.pos_dims + (r.has_orientation ? 4u : 0u);
+    const std::size_t end = r.weight_offset + dims * r.n_basis;
+    for (std::size_t i = r.goal_offset; i < r.goal_offset + goal; ++i) {
+      if (!std::isfinite(static_cast<float>(t.params[i]))) {
+        throw GenError(what + ": a goal value overflows float");
+      }
+    }
+    for (std::size_t i = r.basis_offset; i < r.basis_offset + 2u * r.n_basis; ++i) {
+      if (!float_positive_finite(t.params[i])) {
+        throw GenError(what + ": a basis centre or width is not a positive finite float");
+      }
+    }
+    for (std::size_t i = r.weight_offset; i < end; ++i) {
+      if (!std::isfinite(static_cast<float>(t.params[i]))) {
+        throw GenError(what + ": a weight overflows float");
+      }
+    }
+    if (r.has_orientation) {
+      float n2 = 0;
+      for (std::size_t i = 0; i < 4; ++i) {
+        const float q = static_cast<float>(t.params[r.goal_offset + r.pos_dims + i]);
+        n2 += q * q;
+      }
+      if (std::fabs(std::sqrt(n2) - 1.0f) > 1e-3f) {
+        throw GenError(what + ": the goal quaternion is not unit in float");
+      }
+    }
+  }
+}
 
 std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t state) {
   const auto* p = static_cast<const unsigned char*>(data);
@@ -358,6 +407,7 @@ Tables flatten(const learn::Model& model, const FlattenOptions& options) {
   t.capacity = exact_capacity(t, depth, options.trace);
   t.hash = model_hash(t);
 
+  if constexpr (sizeof(rt::real) == sizeof(float)) check_float_rounding(t);  // a float build
   const RuntimeTables check(t);
   if (const rt::ModelError e = rt::validate(check.model(), t.capacity); e != rt::ModelError::Ok) {
     fail(std::string("the runtime rejects the tables: ") + rt::to_string(e));

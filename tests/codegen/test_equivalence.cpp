@@ -92,19 +92,6 @@ Expected offline(const Scenario& s) {
   return e;
 }
 
-std::vector<std::string> split(const std::string& line) {
-  std::istringstream in(line);
-  std::vector<std::string> v;
-  for (std::string w; in >> w;) v.push_back(w);
-  return v;
-}
-
-std::string hexfloat(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%a", v);
-  return buf;
-}
-
 }  // namespace
 
 TEST_CASE("equivalence: runtime on the generated tables = offline rollout, bit for bit") {
@@ -138,6 +125,19 @@ TEST_CASE("equivalence: runtime on the generated tables = offline rollout, bit f
 
 #if defined(BTDMP_CODEGEN_FLOAT_DRIVER)
 namespace {
+
+std::vector<std::string> split(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> v;
+  for (std::string w; in >> w;) v.push_back(w);
+  return v;
+}
+
+std::string hexfloat(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%a", v);
+  return buf;
+}
 
 std::string run_driver(const std::string& args) {
   const std::string cmd = std::string(BTDMP_CODEGEN_FLOAT_DRIVER) + " " + args;

@@ -1,5 +1,6 @@
-// Plays the generated model until its tree succeeds (feature at_goal is raised once the command
-// is within 1 mm of the DMP goal) and prints the model hash and the end pose.
+// Plays the generated model until its tree succeeds - the reach action has played its DMP for its
+// duration, or at_goal was raised (command within 1 mm of the goal) - and prints the model hash
+// and the end pose. Exit code 0 on success.
 #include <cmath>
 #include <cstdio>
 

@@ -67,9 +67,16 @@ struct FlattenOptions {
 
 // BtNode tree -> breadth-first node table; condition feature names -> indices in model.features;
 // learn::CompareOp -> rt::CompareOp; Action node ids -> indices in model.actions; DMP parameters
-// -> one params array. Checks the result with rt::validate (in double and, rounded, in float
-// terms) and throws GenError naming the problem.
+// -> one params array. Checks the tree, references and sizes with messages that name the node
+// or DMP, then the result with rt::validate at the exact capacity (in the build's rt::real; a
+// float build also runs check_float_rounding), and throws GenError naming the problem.
 Tables flatten(const learn::Model& model, const FlattenOptions& options = {});
+
+// Throws GenError when rounding the tables to float breaks what rt::validate checks: a value that
+// overflows to Inf, a centre, width or constant rounded to 0, a goal quaternion whose norm in
+// float leaves the tolerance. write_tables calls it for the float variant; flatten in a float
+// build.
+void check_float_rounding(const Tables& tables);
 
 // FNV-1a 64 over the canonical byte serialisation of the tables (docs/codegen.md, "Model hash"):
 // independent of the runtime scalar type and of the names of nodes, actions and DMPs, dependent
