@@ -5,6 +5,8 @@
 // to reproduce them: docs/performance.md, "Learning".
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "btdmp/learn/learn.hpp"
@@ -44,10 +46,10 @@ void BM_LearnPipeline(benchmark::State& state) {
 }
 BENCHMARK(BM_LearnPipeline)
     ->ArgNames({"threads", "epsilon_um", "fast"})
-    ->Args({0, 0, 0})     // the defaults: all cores, default epsilon, exact DTW
-    ->Args({1, 0, 0})     // one thread
-    ->Args({0, 1000, 0})  // epsilon 1 mm: close to the demos' noise, many splits
-    ->Args({0, 0, 1})     // FastDTW (radius 1) instead of exact DTW
+    ->Args({0, 0, 0})    // the defaults: all cores, default epsilon, exact DTW
+    ->Args({1, 0, 0})    // one thread
+    ->Args({0, 720, 0})  // epsilon 0.72 mm, at the demos' noise floor: Algorithm 1 recurses
+    ->Args({0, 0, 1})    // FastDTW (radius 1) instead of exact DTW
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);
@@ -97,6 +99,36 @@ void BM_DtwOne(benchmark::State& state) {
   state.counters["cells"] = static_cast<double>(a.rows() * b.rows());
 }
 BENCHMARK(BM_DtwOne)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// Not a speed figure: how far the rollout at the demo's sample period (what the grid search
+// scores) is from the same DMPs run at ~1 ms (33 substeps of 1/30 s, as the controller runs them),
+// over every DMP learned from the three demos. Counters in millimetres and milliradians.
+void BM_RolloutStepSize(benchmark::State& state) {
+  static const Model m = learn_model(demos(), LearnOptions{});
+  double max_pos = 0, max_ang = 0, sum_pos2 = 0;
+  std::size_t count = 0;
+  for (auto _ : state) {
+    for (const DmpEntry& e : m.dmps) {
+      const std::size_t samples = e.segment.last - e.segment.first + 1;
+      const double dt = e.params.tau / static_cast<double>(samples - 1);
+      const PoseSeries coarse = rollout(e.params, e.start, dt, samples, 1);
+      const PoseSeries fine = rollout(e.params, e.start, dt, samples, 33);
+      for (Eigen::Index k = 0; k < coarse.position.rows(); ++k) {
+        const double d = (coarse.position.row(k) - fine.position.row(k)).norm();
+        max_pos = std::max(max_pos, d);
+        sum_pos2 += d * d;
+        ++count;
+        const Eigen::Vector4d a = coarse.quaternion.row(k).transpose();
+        const Eigen::Vector4d b = fine.quaternion.row(k).transpose();
+        max_ang = std::max(max_ang, 2 * std::acos(std::min(1.0, std::abs(a.dot(b)))));
+      }
+    }
+  }
+  state.counters["max_position_mm"] = 1e3 * max_pos;
+  state.counters["rms_position_mm"] = 1e3 * std::sqrt(sum_pos2 / static_cast<double>(count));
+  state.counters["max_angle_mrad"] = 1e3 * max_ang;
+}
+BENCHMARK(BM_RolloutStepSize)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string_view>
 
+#include "eigen_rows.hpp"
 #include "quat.hpp"
 
 namespace btdmp::learn {
@@ -68,7 +69,9 @@ std::string shortest(double v) {
   return {buf, r.ptr};
 }
 
-bool is_blank(std::string_view s) { return trim(s).empty(); }
+bool is_blank(std::string_view s) {
+  return trim(s).empty();
+}
 
 // Printable excerpt of a field for messages (fields can hold any bytes).
 std::string excerpt(std::string_view s) {
@@ -246,16 +249,16 @@ double Parser::number(std::string_view field, std::size_t column) const {
   double v = 0;
   const auto [ptr, ec] = std::from_chars(begin, end, v);
   if (ec == std::errc::result_out_of_range) {
-    fail(column, "value '" + excerpt(field) + "' in column '" + column_name(column) +
-                     "' is out of range");
+    fail(column,
+         "value '" + excerpt(field) + "' in column '" + column_name(column) + "' is out of range");
   }
   if (ec != std::errc() || ptr != end) {
-    fail(column, "'" + excerpt(field) + "' in column '" + column_name(column) +
-                     "' is not a number");
+    fail(column,
+         "'" + excerpt(field) + "' in column '" + column_name(column) + "' is not a number");
   }
   if (!std::isfinite(v)) {
-    fail(column, "value '" + excerpt(field) + "' in column '" + column_name(column) +
-                     "' is not finite");
+    fail(column,
+         "value '" + excerpt(field) + "' in column '" + column_name(column) + "' is not finite");
   }
   return v;
 }
@@ -264,8 +267,8 @@ void Parser::parse_row() {
   const std::vector<std::string_view> fields = split_fields(line_);
   const std::size_t want = layout_.columns();
   if (fields.size() < want) {
-    fail(fields.size() + 1, "ragged row: " + std::to_string(fields.size()) + " fields, the header has " +
-                                std::to_string(want) + " (missing '" +
+    fail(fields.size() + 1, "ragged row: " + std::to_string(fields.size()) +
+                                " fields, the header has " + std::to_string(want) + " (missing '" +
                                 column_name(fields.size() + 1) + "')");
   }
   if (fields.size() > want) {
@@ -333,7 +336,8 @@ Demo Parser::parse() {
   const auto rows = static_cast<Eigen::Index>(n);
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   demo.pose.position = Eigen::Map<const RowMajor>(pos_.data(), rows, layout_.pos_dims);
-  if (layout_.has_orientation) demo.pose.quaternion = Eigen::Map<const RowMajor>(quat_.data(), rows, 4);
+  if (layout_.has_orientation)
+    demo.pose.quaternion = Eigen::Map<const RowMajor>(quat_.data(), rows, 4);
   demo.features = layout_.features;
   demo.conditions = Eigen::Map<const RowMajor>(cond_.data(), rows,
                                                static_cast<Eigen::Index>(layout_.features.size()));
@@ -358,8 +362,8 @@ PoseSeries PoseSeries::slice(std::size_t first, std::size_t last) const {
   const auto f = static_cast<Eigen::Index>(first);
   const auto count = static_cast<Eigen::Index>(last - first + 1);
   out.t.assign(t.begin() + f, t.begin() + f + count);
-  out.position = position.middleRows(f, count);
-  if (has_orientation) out.quaternion = quaternion.middleRows(f, count);
+  out.position = detail::middle_rows(position, f, count);
+  if (has_orientation) out.quaternion = detail::middle_rows(quaternion, f, count);
   return out;
 }
 
@@ -439,7 +443,9 @@ PoseSeries resample_uniform(const PoseSeries& series) {
     const auto r = static_cast<Eigen::Index>(k);
     const auto a = static_cast<Eigen::Index>(j);
     out.t[k] = target;
-    out.position.row(r) = (1 - u) * series.position.row(a) + u * series.position.row(a + 1);
+    if (series.pos_dims > 0) {
+      out.position.row(r) = (1 - u) * series.position.row(a) + u * series.position.row(a + 1);
+    }
     if (series.has_orientation) {
       const detail::Quat qa = series.quaternion.row(a).transpose();
       const detail::Quat qb = series.quaternion.row(a + 1).transpose();

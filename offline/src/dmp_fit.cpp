@@ -21,7 +21,9 @@ constexpr double kFitCutoff = static_cast<double>(rt::kDmpBasisCutoff);
 
 // Right Jacobian J_r(e) = J_l(-e): the world-frame angular velocity of q = exp(-e/2) q_goal is
 // -J_r(e) de/dt (the runtime inverts this map in dmp_start).
-Eigen::Matrix3d right_jacobian(const Eigen::Vector3d& e) { return detail::left_jacobian(-e); }
+Eigen::Matrix3d right_jacobian(const Eigen::Vector3d& e) {
+  return detail::left_jacobian(-e);
+}
 
 // Solves A X = B in place (B becomes X) for a symmetric positive definite A that is zero beyond
 // `band` off-diagonals: Cholesky within the band (no fill-in outside it), O(n band^2).
@@ -58,13 +60,18 @@ bool solve_banded(Eigen::MatrixXd a, Eigen::Index band, Eigen::MatrixXd& b) {
 
 }  // namespace
 
-std::pair<Eigen::MatrixXd, Eigen::MatrixXd> local_derivatives(const std::vector<double>& t,
-                                                              const Eigen::MatrixXd& y,
-                                                              int half_window) {
+LocalPolynomial local_polynomial(const std::vector<double>& t, const Eigen::MatrixXd& y,
+                                 int half_window) {
   const auto n = static_cast<Eigen::Index>(t.size());
-  Eigen::MatrixXd d1 = Eigen::MatrixXd::Zero(n, y.cols());
-  Eigen::MatrixXd d2 = Eigen::MatrixXd::Zero(n, y.cols());
-  if (n < 2) return {d1, d2};
+  LocalPolynomial out;
+  out.value = y;
+  out.first = Eigen::MatrixXd::Zero(n, y.cols());
+  out.second = Eigen::MatrixXd::Zero(n, y.cols());
+  out.stencil = Eigen::Matrix<double, Eigen::Dynamic, 5>::Zero(n, 5);
+  Eigen::MatrixXd& d0 = out.value;
+  Eigen::MatrixXd& d1 = out.first;
+  Eigen::MatrixXd& d2 = out.second;
+  if (n < 2) return out;
   const Eigen::Index h = std::max(1, half_window);
   const Eigen::Index w = std::min<Eigen::Index>(2 * h + 1, n);
   const double scale = (t.back() - t.front()) / static_cast<double>(n - 1);  // conditioning
@@ -73,6 +80,7 @@ std::pair<Eigen::MatrixXd, Eigen::MatrixXd> local_derivatives(const std::vector<
     if (w == 2) {
       const double dt = t[static_cast<std::size_t>(lo + 1)] - t[static_cast<std::size_t>(lo)];
       d1.row(i) = (y.row(lo + 1) - y.row(lo)) / dt;
+      out.stencil.row(i) << 2 / (dt * dt), 0, 0, (i == lo ? -1 : 1) / dt, 0;
       continue;
     }
     // Polynomial c0 + c1 r + c2 r^2 [+ c3 r^3] in r = (t - t_i) / scale by least squares over
@@ -82,16 +90,28 @@ std::pair<Eigen::MatrixXd, Eigen::MatrixXd> local_derivatives(const std::vector<
     const Eigen::Index order = (centred || w < 4) ? 2 : 3;
     Eigen::MatrixXd v(w, order + 1);
     for (Eigen::Index k = 0; k < w; ++k) {
-      const double r = (t[static_cast<std::size_t>(lo + k)] - t[static_cast<std::size_t>(i)]) / scale;
+      const double r =
+          (t[static_cast<std::size_t>(lo + k)] - t[static_cast<std::size_t>(i)]) / scale;
       double p = 1;
       for (Eigen::Index c = 0; c <= order; ++c, p *= r) v(k, c) = p;
     }
     const Eigen::MatrixXd normal = v.transpose() * v;
     const Eigen::MatrixXd coef = normal.ldlt().solve(v.transpose());  // (order+1) x w
-    d1.row(i) = coef.row(1) * y.middleRows(lo, w) / scale;
-    d2.row(i) = 2.0 * coef.row(2) * y.middleRows(lo, w) / (scale * scale);
+    const Eigen::RowVectorXd c1 = coef.row(1) / scale;
+    const Eigen::RowVectorXd c2 = 2.0 * coef.row(2) / (scale * scale);
+    d0.row(i) = coef.row(0) * y.middleRows(lo, w);
+    d1.row(i) = c1 * y.middleRows(lo, w);
+    d2.row(i) = c2 * y.middleRows(lo, w);
+    out.stencil.row(i) << c1.squaredNorm(), c2.squaredNorm(), c1.dot(c2), c1[i - lo], c2[i - lo];
   }
-  return {d1, d2};
+  return out;
+}
+
+std::pair<Eigen::MatrixXd, Eigen::MatrixXd> local_derivatives(const std::vector<double>& t,
+                                                              const Eigen::MatrixXd& y,
+                                                              int half_window) {
+  LocalPolynomial p = local_polynomial(t, y, half_window);
+  return {std::move(p.first), std::move(p.second)};
 }
 
 FitTargets prepare_fit(const PoseSeries& series, const FitOptions& options, std::size_t first,
@@ -123,25 +143,38 @@ FitTargets prepare_fit(const PoseSeries& series, const FitOptions& options, std:
   const Eigen::Index pd = seg.pos_dims;
 
   // y over the padded window: positions, and the log error to the segment's final orientation.
+  // The goal is the local polynomial's value at the last sample rather than the raw sample, so
+  // that tracking noise on that one sample does not become a jump at the end of the motion; for
+  // the orientation that takes a second pass, as e is measured from the goal.
   const auto prow = static_cast<Eigen::Index>(padded.size());
-  Eigen::MatrixXd y(prow, dims);
-  y.leftCols(pd) = padded.position;
-  detail::Quat q_goal(1, 0, 0, 0);
-  if (seg.has_orientation) {
-    q_goal = seg.quaternion.row(rows - 1).transpose();
-    for (Eigen::Index k = 0; k < prow; ++k) {
-      y.block<1, 3>(k, pd) = detail::log_error(q_goal, padded.quaternion.row(k).transpose()).transpose();
+  const Eigen::Index last_row = offset + rows - 1;
+  const auto error_to = [&](const detail::Quat& goal) {
+    Eigen::MatrixXd y(prow, dims);
+    y.leftCols(pd) = padded.position;
+    for (Eigen::Index k = 0; k < prow && seg.has_orientation; ++k) {
+      y.block<1, 3>(k, pd) =
+          detail::log_error(goal, padded.quaternion.row(k).transpose()).transpose();
     }
+    return y;
+  };
+  detail::Quat q_goal(1, 0, 0, 0);
+  if (seg.has_orientation) q_goal = seg.quaternion.row(rows - 1).transpose();
+  LocalPolynomial poly =
+      local_polynomial(padded.t, error_to(q_goal), options.derivative_half_window);
+  if (seg.has_orientation) {
+    const Eigen::Vector3d e_end = poly.value.block<1, 3>(last_row, pd).transpose();
+    q_goal = detail::qmul(detail::exp_half(-e_end), q_goal).normalized();  // q = exp(-e/2) q_goal
+    poly = local_polynomial(padded.t, error_to(q_goal), options.derivative_half_window);
   }
-  const auto [yd, ydd] = local_derivatives(padded.t, y, options.derivative_half_window);
-  tg.y = y.middleRows(offset, rows);
-  tg.yd = yd.middleRows(offset, rows);
-  tg.ydd = ydd.middleRows(offset, rows);
+  tg.y = error_to(q_goal).middleRows(offset, rows);
+  tg.yd = poly.first.middleRows(offset, rows);
+  tg.ydd = poly.second.middleRows(offset, rows);
+  const Eigen::RowVectorXd smoothed_end = poly.value.row(last_row);
 
   tg.goal.assign(static_cast<std::size_t>(dims), 0.0);
   tg.y0.resize(static_cast<std::size_t>(dims));
   for (int d = 0; d < dims; ++d) {
-    if (d < pd) tg.goal[static_cast<std::size_t>(d)] = tg.y(rows - 1, d);
+    if (d < pd) tg.goal[static_cast<std::size_t>(d)] = smoothed_end[d];
     tg.y0[static_cast<std::size_t>(d)] = tg.y(0, d);
   }
   tg.goal_out.assign(tg.goal.begin(), tg.goal.begin() + pd);
@@ -153,6 +186,20 @@ FitTargets prepare_fit(const PoseSeries& series, const FitOptions& options, std:
   for (int d = 0; d < dims; ++d) {
     tg.a.col(d).array() -= tg.goal[static_cast<std::size_t>(d)] - tg.y.col(d).array();
   }
+  // Noise gain of f_target = (tau^2/K) ydd + (D tau/K) yd + y + const at each sample.
+  {
+    const double ca = tg.tau * tg.tau / options.k, cb = damping * tg.tau / options.k;
+    tg.weight.resize(n);
+    double quietest = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto m = poly.stencil.row(offset + static_cast<Eigen::Index>(k));
+      const double g2 =
+          ca * ca * m[1] + cb * cb * m[0] + 1 + 2 * ca * cb * m[2] + 2 * ca * m[4] + 2 * cb * m[3];
+      tg.weight[k] = std::max(g2, 1e-300);
+      quietest = std::min(quietest, tg.weight[k]);
+    }
+    for (double& w : tg.weight) w = quietest / w;
+  }
   tg.u.resize(n);
   for (std::size_t k = 0; k < n; ++k) tg.u[k] = (seg.t[k] - seg.t.front()) / tg.tau;
 
@@ -163,7 +210,8 @@ FitTargets prepare_fit(const PoseSeries& series, const FitOptions& options, std:
     tg.start.velocity[static_cast<std::size_t>(d)] = tg.yd(0, d);
   }
   if (seg.has_orientation) {
-    for (int i = 0; i < 4; ++i) tg.start.quaternion[static_cast<std::size_t>(i)] = seg.quaternion(0, i);
+    for (int i = 0; i < 4; ++i)
+      tg.start.quaternion[static_cast<std::size_t>(i)] = seg.quaternion(0, i);
     const Eigen::Vector3d e0 = tg.y.block<1, 3>(0, pd).transpose();
     const Eigen::Vector3d ed0 = tg.yd.block<1, 3>(0, pd).transpose();
     const Eigen::Vector3d w0 = -right_jacobian(e0) * ed0;
@@ -212,7 +260,7 @@ DmpParams fit_dmp(const FitTargets& tg, int n_basis, double alpha, const FitOpti
       Eigen::MatrixXd::Zero(nb, dims);
   Eigen::VectorXd q(nb), r(nb);
   std::vector<double> f(static_cast<std::size_t>(dims)), gap(static_cast<std::size_t>(dims));
-  Eigen::Index band = 0;  // the normal matrix is zero beyond this many off-diagonals
+  Eigen::Index band = 0;     // the normal matrix is zero beyond this many off-diagonals
   Eigen::Index nearest = 0;  // basis nearest to the phase (largest psi)
   for (std::size_t d = 0; d < gap.size(); ++d) gap[d] = tg.goal[d] - tg.y0[d];
   for (std::size_t k = 0; k < tg.samples; ++k) {
@@ -244,13 +292,14 @@ DmpParams fit_dmp(const FitTargets& tg, int n_basis, double alpha, const FitOpti
     }
     const double scale = s / sum;  // r_i = s psi_i / sum psi
     for (Eigen::Index i = lo; i <= hi; ++i) r[i] *= scale;
+    const double wk = tg.weight[k];  // weighted least squares: sum_k wk (r.w - f_k)^2
     for (std::size_t d = 0; d < f.size(); ++d) {
       f[d] = tg.a(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(d)) + s * gap[d];
     }
     // Rank-one update of the band, lower triangle only (mirrored before the solve); plain loops,
     // as these blocks are too small for Eigen's dynamic-size products to pay off.
     for (Eigen::Index j = lo; j <= hi; ++j) {
-      const double rj = r[j];
+      const double rj = wk * r[j];
       double* col = normal.col(j).data();
       for (Eigen::Index i = j; i <= hi; ++i) col[i] += r[i] * rj;
       double* row = rhs.row(j).data();
@@ -320,10 +369,9 @@ PoseSeries rollout(const DmpParams& dmp, const StartState& start, double dt, std
   }
   std::vector<rt::real> p0(start.position.begin(), start.position.end());
   std::vector<rt::real> v0(start.velocity.begin(), start.velocity.end());
-  const rt::real q0[4] = {static_cast<rt::real>(start.quaternion[0]),
-                          static_cast<rt::real>(start.quaternion[1]),
-                          static_cast<rt::real>(start.quaternion[2]),
-                          static_cast<rt::real>(start.quaternion[3])};
+  const rt::real q0[4] = {
+      static_cast<rt::real>(start.quaternion[0]), static_cast<rt::real>(start.quaternion[1]),
+      static_cast<rt::real>(start.quaternion[2]), static_cast<rt::real>(start.quaternion[3])};
   const rt::real w0[3] = {static_cast<rt::real>(start.angular_velocity[0]),
                           static_cast<rt::real>(start.angular_velocity[1]),
                           static_cast<rt::real>(start.angular_velocity[2])};
@@ -357,8 +405,8 @@ PoseSeries rollout(const DmpParams& dmp, const StartState& start, double dt, std
   rt::real quat[4], omega[3];
   // Scoring needs the pose only; velocities are read (and cost a Jacobian) only when asked for.
   const bool full = states != nullptr;
-  const rt::DmpOutput output{pos.data(), full ? vel.data() : nullptr, nullptr, quat,
-                             full ? omega : nullptr, nullptr};
+  const rt::DmpOutput output{pos.data(), full ? vel.data() : nullptr, nullptr,
+                             quat,       full ? omega : nullptr,      nullptr};
   for (std::size_t k = 0; k < samples; ++k) {
     if (k > 0) {
       for (int i = 0; i < substeps; ++i) rt::dmp_step(state);

@@ -78,7 +78,8 @@ double dtw_rows(const Points& a, const Points& b, std::size_t band, double aband
   // compiler vectorises; only the min-chain along the row stays serial.
   std::vector<double> bt(dim * m);
   for (std::size_t j = 0; j < m; ++j) {
-    for (std::size_t k = 0; k < dim; ++k) bt[k * m + j] = b(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(k));
+    for (std::size_t k = 0; k < dim; ++k)
+      bt[k * m + j] = b(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(k));
   }
   // prev/cur hold D(i-1, j-1) at index j; index 0 is the virtual column left of the matrix.
   std::vector<double> prev(m + 1, kInf), cur(m + 1, kInf), cost(m), step(m);
@@ -129,7 +130,8 @@ double dtw_rows(const Points& a, const Points& b, std::size_t band, double aband
     if (row_min > abandon_above) return kInf;
     std::swap(prev, cur);
   }
-  return prev[m] > abandon_above ? kInf : prev[m];
+  if (prev[m] > abandon_above) return kInf;
+  return prev[m];
 }
 
 // A window of allowed cells: row i holds columns [lo[i], hi[i]], both non-decreasing in i.
@@ -231,14 +233,22 @@ Window expand(const WarpPath& coarse, std::size_t n_coarse, std::size_t n, std::
 double dtw_exact(const Points& a, const Points& b, std::size_t band, double abandon_above) {
   check_inputs(a, b);
   switch (a.cols()) {
-    case 1: return dtw_rows<1>(a, b, band, abandon_above);
-    case 2: return dtw_rows<2>(a, b, band, abandon_above);
-    case 3: return dtw_rows<3>(a, b, band, abandon_above);
-    case 4: return dtw_rows<4>(a, b, band, abandon_above);
-    case 5: return dtw_rows<5>(a, b, band, abandon_above);
-    case 6: return dtw_rows<6>(a, b, band, abandon_above);
-    case 7: return dtw_rows<7>(a, b, band, abandon_above);
-    default: return dtw_rows<0>(a, b, band, abandon_above);
+    case 1:
+      return dtw_rows<1>(a, b, band, abandon_above);
+    case 2:
+      return dtw_rows<2>(a, b, band, abandon_above);
+    case 3:
+      return dtw_rows<3>(a, b, band, abandon_above);
+    case 4:
+      return dtw_rows<4>(a, b, band, abandon_above);
+    case 5:
+      return dtw_rows<5>(a, b, band, abandon_above);
+    case 6:
+      return dtw_rows<6>(a, b, band, abandon_above);
+    case 7:
+      return dtw_rows<7>(a, b, band, abandon_above);
+    default:
+      return dtw_rows<0>(a, b, band, abandon_above);
   }
 }
 

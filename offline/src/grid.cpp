@@ -87,9 +87,9 @@ GridResult grid_search(const PoseSeries& series, const GridOptions& options, std
   // Candidates in (N, alpha) order, so that ties go to the fewest bases, then the smallest alpha.
   std::vector<int> basis = options.basis;
   std::vector<double> alphas = options.alpha;
-  const bool valid = std::all_of(basis.begin(), basis.end(), [](int n) { return n >= 1; }) &&
-                     std::all_of(alphas.begin(), alphas.end(),
-                                 [](double a) { return std::isfinite(a) && a > 0; });
+  const bool valid =
+      std::all_of(basis.begin(), basis.end(), [](int n) { return n >= 1; }) &&
+      std::all_of(alphas.begin(), alphas.end(), [](double a) { return std::isfinite(a) && a > 0; });
   if (!valid) throw std::invalid_argument("grid_search: N must be >= 1 and alpha finite and > 0");
   std::sort(basis.begin(), basis.end());
   basis.erase(std::unique(basis.begin(), basis.end()), basis.end());
@@ -107,8 +107,8 @@ GridResult grid_search(const PoseSeries& series, const GridOptions& options, std
   detail::parallel_for(cand.size(), threads, [&](std::size_t i) {
     Candidate& c = cand[i];
     c.dmp = fit_dmp(targets, c.n_basis, c.alpha, options.fit);
-    const PoseSeries roll = rollout(c.dmp, targets.start, targets.dt, targets.samples, 1,
-                                    segment.t.front());
+    const PoseSeries roll =
+        rollout(c.dmp, targets.start, targets.dt, targets.samples, 1, segment.t.front());
     c.points = pose_points(roll, options.orientation_weight, &segment);
     c.bound = diagonal_cost(demo, c.points);
     if (!std::isfinite(c.bound)) c.bound = std::numeric_limits<double>::infinity();

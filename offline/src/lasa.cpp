@@ -19,8 +19,8 @@ double rmse(const PoseSeries& a, const PoseSeries& b) {
     if (a.pos_dims > 0) {
       sum += (a.position.row(r) - b.position.row(r)).squaredNorm();
     } else {
-      const double angle = detail::angle_between(a.quaternion.row(r).transpose(),
-                                                 b.quaternion.row(r).transpose());
+      const double angle =
+          detail::angle_between(a.quaternion.row(r).transpose(), b.quaternion.row(r).transpose());
       sum += angle * angle;
     }
   }
@@ -48,7 +48,8 @@ LasaReport bench_lasa(const std::string& dir, const GridOptions& grid,
   for (const fs::path& shape_dir : shapes) {
     std::vector<fs::path> files;
     for (const auto& entry : fs::directory_iterator(shape_dir)) {
-      if (entry.is_regular_file() && entry.path().extension() == ".csv") files.push_back(entry.path());
+      if (entry.is_regular_file() && entry.path().extension() == ".csv")
+        files.push_back(entry.path());
     }
     if (files.empty()) continue;
     std::sort(files.begin(), files.end());
@@ -58,8 +59,7 @@ LasaReport bench_lasa(const std::string& dir, const GridOptions& grid,
     for (const fs::path& file : files) {
       const Demo demo = load_demo(file.string());
       if (demo.pose.pos_dims == 0) report.orientation = true;
-      const PoseSeries pose =
-          is_nonuniform(demo.pose) ? resample_uniform(demo.pose) : demo.pose;
+      const PoseSeries pose = is_nonuniform(demo.pose) ? resample_uniform(demo.pose) : demo.pose;
       const GridResult fit = grid_search(pose, grid);
       const double dt = fit.dmp.tau / static_cast<double>(pose.size() - 1);
       const PoseSeries roll = rollout(fit.dmp, fit.start, dt, pose.size(), 1, pose.t.front());
@@ -83,7 +83,8 @@ LasaReport bench_lasa(const std::string& dir, const GridOptions& grid,
   }
   if (report.shapes.empty()) throw std::runtime_error(dir + ": no shape folder with *.csv demos");
   report.median_rmse = median(medians);
-  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  report.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return report;
 }
 

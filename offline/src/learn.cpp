@@ -72,17 +72,20 @@ LearnSettings settings_of(const LearnOptions& o) {
 
 }  // namespace
 
-SegmentationResult segment_trajectory(const PoseSeries& traj, const GridOptions& grid,
-                                      const SegmentOptions& seg, const AttemptCallback& on_attempt) {
+SegmentationResult segment_trajectory(const PoseSeries& series, const GridOptions& grid,
+                                      const SegmentOptions& seg, const AttemptCallback& on_attempt,
+                                      std::size_t begin, std::size_t end) {
   if (seg.min_split < 3) throw std::invalid_argument("segment_trajectory: min_split must be >= 3");
   if (!(seg.epsilon >= 0)) throw std::invalid_argument("segment_trajectory: epsilon must be >= 0");
-  const std::size_t n = traj.size();
-  if (n < 2) throw std::invalid_argument("segment_trajectory: a trajectory of < 2 samples");
+  if (end == kWholeSeries) end = series.size() - 1;
+  if (series.size() < 2 || end >= series.size() || end <= begin) {
+    throw std::invalid_argument("segment_trajectory: a trajectory of < 2 samples");
+  }
   const auto started = std::chrono::steady_clock::now();
   SegmentationResult out;
-  std::size_t first = 0, last = n - 1;
+  std::size_t first = begin, last = end;
   for (;;) {
-    GridResult fit = grid_search(traj, grid, first, last);
+    GridResult fit = grid_search(series, grid, first, last);
     const std::size_t samples = last - first + 1;
     Attempt a;
     a.first = first;
@@ -100,9 +103,9 @@ SegmentationResult segment_trajectory(const PoseSeries& traj, const GridOptions&
       continue;
     }
     out.segments.push_back({first, last, std::move(fit)});
-    if (last == n - 1) break;
+    if (last == end) break;
     first = last;
-    last = n - 1;
+    last = end;
   }
   out.seconds = seconds_since(started);
   return out;
@@ -127,6 +130,10 @@ Model learn_model(const std::vector<Demo>& demos, const LearnOptions& options,
   std::size_t index = 0;
   for (std::size_t di = 0; di < demos.size(); ++di) {
     const Demo& demo = demos[di];
+    // The whole demo is what the trajectories are segmented in: derivative stencils reach across
+    // condition changes. Non-uniform sample times are resampled, as many samples, once.
+    const bool resampled = is_nonuniform(demo.pose);
+    const PoseSeries pose = resampled ? resample_uniform(demo.pose) : demo.pose;
     for (const Trajectory& tr : trajectories[di]) {
       LearnProgress p{index, total, demo.source, nullptr};
       if (progress) progress(p);
@@ -135,14 +142,15 @@ Model learn_model(const std::vector<Demo>& demos, const LearnOptions& options,
       rep.trajectory = tr.index;
       rep.first = tr.first;
       rep.last = tr.last;
-      rep.resampled = is_nonuniform(tr.pose);
-      const PoseSeries pose = rep.resampled ? resample_uniform(tr.pose) : tr.pose;
-      SegmentationResult seg = segment_trajectory(pose, options.grid, options.segment,
-                                                  [&](const Attempt& a) {
-                                                    if (!progress) return;
-                                                    p.attempt = &a;
-                                                    progress(p);
-                                                  });
+      rep.resampled = resampled;
+      SegmentationResult seg = segment_trajectory(
+          pose, options.grid, options.segment,
+          [&](const Attempt& a) {
+            if (!progress) return;
+            p.attempt = &a;
+            progress(p);
+          },
+          tr.first, tr.last);
       ActionChain chain;
       chain.id = stems[di] + "_t" + std::to_string(tr.index);
       chain.demo = demo.source;
@@ -156,18 +164,13 @@ Model learn_model(const std::vector<Demo>& demos, const LearnOptions& options,
         e.id = chain.id + "_s" + std::to_string(j);
         e.params = std::move(s.fit.dmp);
         e.start = std::move(s.fit.start);
-        e.segment = {demo.source, tr.index, tr.first + s.first, tr.first + s.last,
-                     pose.t[s.first], pose.t[s.last]};
+        e.segment = {demo.source, tr.index, s.first, s.last, pose.t[s.first], pose.t[s.last]};
         e.dtw = s.fit.dtw;
         e.dtw_per_sample = s.fit.dtw / static_cast<double>(s.last - s.first + 1);
-        if (j > 0) rep.boundaries.push_back(tr.first + s.first);
+        if (j > 0) rep.boundaries.push_back(s.first);
         chain.dmps.push_back(e.id);
         rep.dmps.push_back(e.id);
         model.dmps.push_back(std::move(e));
-      }
-      for (Attempt& a : seg.attempts) {  // report demo sample indices
-        a.first += tr.first;
-        a.last += tr.first;
       }
       rep.attempts = std::move(seg.attempts);
       rep.seconds = seg.seconds;
@@ -201,7 +204,8 @@ PoseSeries rollout_chain(const Model& model, const ActionChain& chain, int subst
   if (boundaries != nullptr) boundaries->clear();
   for (std::size_t j = 0; j < chain.dmps.size(); ++j) {
     const DmpEntry* e = model.find_dmp(chain.dmps[j]);
-    if (e == nullptr) throw ModelError("action '" + chain.id + "': unknown DMP '" + chain.dmps[j] + "'");
+    if (e == nullptr)
+      throw ModelError("action '" + chain.id + "': unknown DMP '" + chain.dmps[j] + "'");
     const std::size_t samples = e->segment.last - e->segment.first + 1;
     const double dt = e->params.tau / static_cast<double>(samples - 1);
     std::vector<StartState> states;
@@ -220,7 +224,7 @@ PoseSeries rollout_chain(const Model& model, const ActionChain& chain, int subst
     const auto add = static_cast<Eigen::Index>(samples - 1);
     out.t.insert(out.t.end(), part.t.begin() + 1, part.t.end());
     out.position.conservativeResize(old_rows + add, Eigen::NoChange);
-    out.position.bottomRows(add) = part.position.bottomRows(add);
+    if (out.pos_dims > 0) out.position.bottomRows(add) = part.position.bottomRows(add);
     if (out.has_orientation) {
       out.quaternion.conservativeResize(old_rows + add, Eigen::NoChange);
       out.quaternion.bottomRows(add) = part.quaternion.bottomRows(add);

@@ -44,7 +44,8 @@ json dmp_to_json(const DmpEntry& e) {
   json weights = json::array();
   const auto nb = static_cast<std::size_t>(p.n_basis);
   for (int d = 0; d < p.dims(); ++d) {
-    const auto first = p.weights.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(d) * nb);
+    const auto first =
+        p.weights.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(d) * nb);
     weights.push_back(std::vector<double>(first, first + static_cast<std::ptrdiff_t>(nb)));
   }
   return {{"id", e.id},
@@ -70,14 +71,17 @@ json dmp_to_json(const DmpEntry& e) {
           {"dtw_per_sample", e.dtw_per_sample}};
 }
 
-const char* dtw_kind_name(DtwKind k) { return k == DtwKind::Fast ? "fast" : "exact"; }
+const char* dtw_kind_name(DtwKind k) {
+  return k == DtwKind::Fast ? "fast" : "exact";
+}
 
 json settings_to_json(const LearnSettings& s) {
   return {{"epsilon", s.epsilon},
           {"min_split", s.min_split},
           {"basis", s.basis},
           {"alpha", s.alpha},
-          {"dtw", {{"kind", dtw_kind_name(s.dtw.kind)}, {"band", s.dtw.band}, {"radius", s.dtw.radius}}},
+          {"dtw",
+           {{"kind", dtw_kind_name(s.dtw.kind)}, {"band", s.dtw.band}, {"radius", s.dtw.radius}}},
           {"K", s.fit.k},
           {"ridge", s.fit.ridge},
           {"width_factor", s.fit.width_factor},
@@ -128,7 +132,10 @@ std::string find_non_finite(const json& j, const std::string& path) {
     }
   } else if (j.is_object()) {
     for (const auto& [k, v] : j.items()) {
-      std::string p = find_non_finite(v, path.empty() ? k : path + "." + k);
+      std::string child = path;
+      if (!child.empty()) child += '.';
+      child += k;
+      std::string p = find_non_finite(v, child);
       if (!p.empty()) return p;
     }
   }
@@ -148,8 +155,11 @@ json model_to_json(const Model& m) {
                        {"demo", a.demo},
                        {"trajectory", a.trajectory}});
   }
-  json j = {{"format", kModelFormat}, {"version", kModelVersion}, {"features", m.features},
-            {"dmps", dmps},           {"actions", actions}};
+  json j = {{"format", kModelFormat},
+            {"version", kModelVersion},
+            {"features", m.features},
+            {"dmps", dmps},
+            {"actions", actions}};
   if (m.bt) {
     json bt;
     to_json(bt, *m.bt);
@@ -462,8 +472,7 @@ void write_file_atomically(const std::string& path, const std::string& text) {
   if (::rename(tmpl.c_str(), path.c_str()) != 0) {
     const int err = errno;
     ::unlink(tmpl.c_str());
-    throw ModelError(path + ": cannot rename the temporary file into place: " +
-                     std::strerror(err));
+    throw ModelError(path + ": cannot rename the temporary file into place: " + std::strerror(err));
   }
 }
 

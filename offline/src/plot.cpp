@@ -14,8 +14,8 @@ namespace btdmp::learn {
 
 namespace {
 
-constexpr double kWidth = 960, kPanelHeight = 150, kLeft = 80, kRight = 20, kTop = 50,
-                 kGap = 28, kBottom = 40;
+constexpr double kWidth = 960, kPanelHeight = 150, kLeft = 80, kRight = 20, kTop = 50, kGap = 28,
+                 kBottom = 40;
 
 std::string num(double v) {
   char buf[32];
@@ -33,11 +33,20 @@ std::string escape(const std::string& s) {
   std::string out;
   for (const char c : s) {
     switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out.push_back(c);
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out.push_back(c);
     }
   }
   return out;
@@ -127,9 +136,8 @@ std::string render_svg(const std::string& title, const std::vector<PlotPanel>& p
     }
     for (const PlotMarker& m : p.markers) {
       svg << "<line class=\"marker\" x1=\"" << num(x_of(m.t)) << "\" y1=\"" << num(top)
-          << "\" x2=\"" << num(x_of(m.t)) << "\" y2=\"" << num(top + kPanelHeight)
-          << "\" stroke=\"" << m.colour << "\"" << (m.dashed ? " stroke-dasharray=\"4 3\"" : "")
-          << "/>\n";
+          << "\" x2=\"" << num(x_of(m.t)) << "\" y2=\"" << num(top + kPanelHeight) << "\" stroke=\""
+          << m.colour << "\"" << (m.dashed ? " stroke-dasharray=\"4 3\"" : "") << "/>\n";
     }
     for (const PlotLine& l : p.lines) {
       svg << "<polyline fill=\"none\" stroke=\"" << l.colour << "\" stroke-width=\"" << l.width
@@ -156,6 +164,7 @@ std::vector<PlotPanel> demo_vs_model_panels(const Model& model, const Demo& demo
   if (chains.empty()) throw ModelError("the model holds no action learned from " + name);
   const PoseSeries& d = demo.pose;
   std::vector<std::string> names;
+  names.reserve(7);
   static const char* kPos[] = {"x (m)", "y (m)", "z (m)"};
   for (int i = 0; i < d.pos_dims; ++i) names.emplace_back(kPos[i]);
   if (d.has_orientation) names.insert(names.end(), {"qw", "qx", "qy", "qz"});

@@ -17,7 +17,9 @@ inline Quat qmul(const Quat& a, const Quat& b) {
           a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
 }
 
-inline Quat qconj(const Quat& q) { return {q[0], -q[1], -q[2], -q[3]}; }
+inline Quat qconj(const Quat& q) {
+  return {q[0], -q[1], -q[2], -q[3]};
+}
 
 // Rotation vector of a unit quaternion (2 log q), taking the shorter of q and -q.
 inline Eigen::Vector3d rotation_vector(Quat p) {

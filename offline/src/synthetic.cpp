@@ -34,7 +34,9 @@ class Rng {
   std::uint64_t state_;
 };
 
-double min_jerk(double u) { return u * u * u * (10.0 - 15.0 * u + 6.0 * u * u); }
+double min_jerk(double u) {
+  return u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+}
 
 }  // namespace
 
@@ -65,7 +67,8 @@ Demo make_synthetic_demo(std::uint64_t seed, const SyntheticOptions& o) {
   double total = 0;
   for (double& s : share) total += (s = rng.uniform(0.6, 1.4));
   std::vector<double> t_via(vias, 0.0);
-  for (std::size_t i = 1; i < vias; ++i) t_via[i] = t_via[i - 1] + share[i - 1] / total * o.duration;
+  for (std::size_t i = 1; i < vias; ++i)
+    t_via[i] = t_via[i - 1] + share[i - 1] / total * o.duration;
   const double t_hold = t_via[vias / 2];
 
   const auto n = static_cast<std::size_t>(std::floor(o.duration * o.rate + 1e-9)) + 1;
@@ -121,7 +124,8 @@ void write_demo_csv(std::ostream& out, const Demo& demo) {
     if (demo.pose.has_orientation) {
       for (int i = 0; i < 4; ++i) out << ',', put(demo.pose.quaternion(r, i));
     }
-    for (Eigen::Index f = 0; f < demo.conditions.cols(); ++f) out << ',', put(demo.conditions(r, f));
+    for (Eigen::Index f = 0; f < demo.conditions.cols(); ++f)
+      out << ',', put(demo.conditions(r, f));
     out << '\n';
   }
 }

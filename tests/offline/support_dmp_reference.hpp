@@ -37,10 +37,10 @@ struct ReferenceDmp {
       // state (y, z, s); tau y' = z, tau z' = K(g-y) - D z - K(g-y0) s + K f(s), tau s' = -alpha s
       const auto rhs = [&](const Eigen::Vector3d& x) {
         const double f = forcing(d, x[2]);
-        return Eigen::Vector3d(x[1] / tau,
-                               (k * (goal[d] - x[0]) - damping * x[1] -
-                                k * (goal[d] - y0[d]) * x[2] + k * f) / tau,
-                               -alpha * x[2] / tau);
+        return Eigen::Vector3d(
+            x[1] / tau,
+            (k * (goal[d] - x[0]) - damping * x[1] - k * (goal[d] - y0[d]) * x[2] + k * f) / tau,
+            -alpha * x[2] / tau);
       };
       Eigen::Vector3d x(y0[d], tau * v0[d], 1.0);
       for (std::size_t n = 0; n < samples; ++n) {
@@ -80,7 +80,8 @@ inline void reference_basis(ReferenceDmp& dmp, int n) {
   dmp.widths.clear();
   for (int i = 0; i < n; ++i) dmp.centres.push_back(std::exp(-dmp.alpha * i / (n - 1.0)));
   for (int i = 0; i + 1 < n; ++i) {
-    const double gap = dmp.centres[static_cast<std::size_t>(i)] - dmp.centres[static_cast<std::size_t>(i) + 1];
+    const double gap =
+        dmp.centres[static_cast<std::size_t>(i)] - dmp.centres[static_cast<std::size_t>(i) + 1];
     dmp.widths.push_back(1.0 / (gap * gap));
   }
   dmp.widths.push_back(dmp.widths.back());

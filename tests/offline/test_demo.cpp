@@ -88,7 +88,8 @@ TEST_CASE("demo: the three layouts are read with their dimensions and conditions
 
 TEST_CASE("demo: CRLF, a byte order mark, spaces, '+' signs and blank lines are accepted") {
   std::string text = "\xEF\xBB\xBFt, x ,y\r\n";
-  for (int k = 0; k < 10; ++k) text += std::to_string(k) + " , +1.5 ,2\r\n" + (k == 4 ? "\r\n" : "");
+  for (int k = 0; k < 10; ++k)
+    text += std::to_string(k) + " , +1.5 ,2\r\n" + (k == 4 ? "\r\n" : "");
   const Demo d = parse(text + "\n\n");
   CHECK(d.pose.size() == 10);
   CHECK(d.pose.position(9, 0) == 1.5);
@@ -145,8 +146,8 @@ TEST_CASE("demo: every file of the regression corpus fails with its exact error"
     } catch (const DemoError& e) {
       got = e.what();
       // The structured fields agree with the message.
-      CHECK(got == e.file() + ":" + std::to_string(e.line()) + ":" +
-                       std::to_string(e.column()) + ": " + e.message());
+      CHECK(got == e.file() + ":" + std::to_string(e.line()) + ":" + std::to_string(e.column()) +
+                       ": " + e.message());
     }
     INFO(name);
     CHECK(got == expected);
@@ -165,7 +166,7 @@ TEST_CASE("demo: a 1 GiB line is rejected after reading only the line cap") {
     got = e.what();
   }
   CHECK(got == "huge.csv:1:0: line is longer than 65536 bytes (not a demonstration file?)");
-  CHECK(source.served() < 80 * 1024);  // the cap plus one buffer, not the gigabyte
+  CHECK(source.served() < std::size_t{80} * 1024);  // the cap plus one buffer, not the gigabyte
 
   // The same after a valid header: the data line is the long one.
   HugeLine rest(std::size_t{1} << 30);
@@ -285,4 +286,25 @@ TEST_CASE("demo: resampling onto a uniform grid keeps a linear motion linear") {
     CHECK(u.quaternion(k, 0) == Approx(std::cos(0.5 * t)));  // slerp of a uniform rotation
     CHECK(u.quaternion(k, 3) == Approx(std::sin(0.5 * t)));
   }
+}
+
+TEST_CASE("demo: orientation-only demos slice and resample (fuzz/demo_csv regression)") {
+  // Found by the fuzzer: row blocks of the n x 0 position matrix offset a null pointer (UB under
+  // -fsanitize=undefined). Non-uniform times and a condition change exercise both paths.
+  const Demo d = parse(
+      "t,qw,qx,qy,qz,S\n0.000,1,0,0,0,0\n0.001,0.995004,0,-0.099833,0,0\n"
+      "0.006,0.980067,0,-0.198669,0,0\n0.009,0.955336,0,-0.295520,0,1\n"
+      "0.012,0.921061,0,-0.389427,0,1\n0.016,0.877583,0,-0.479426,0,1\n",
+      [] {
+        DemoOptions o;
+        o.min_samples = 3;
+        return o;
+      }());
+  const std::vector<Trajectory> tr = split_trajectories(d);
+  REQUIRE(tr.size() == 2);
+  CHECK(tr[1].pose.position.cols() == 0);
+  CHECK(tr[1].pose.quaternion(0, 0) == Approx(0.955336));
+  const PoseSeries u = resample_uniform(tr[1].pose);
+  CHECK(u.size() == 3);
+  CHECK(u.t[1] == Approx(0.0125));
 }

@@ -36,7 +36,7 @@ double brute_force(const Points& a, const Points& b,
   const auto m = static_cast<std::size_t>(b.rows());
   double best = std::numeric_limits<double>::infinity();
   std::function<void(std::size_t, std::size_t, double)> walk = [&](std::size_t i, std::size_t j,
-                                                                  double sum) {
+                                                                   double sum) {
     if (!allowed(i, j)) return;
     sum += cost(a, b, i, j);
     if (i == n - 1 && j == m - 1) {
@@ -140,7 +140,9 @@ TEST_CASE("dtw: the Sakoe-Chiba band is the minimum over the paths inside it") {
     const double slope = static_cast<double>(m - 1) / static_cast<double>(n - 1);
     const double w = std::max(static_cast<double>(band), std::ceil(slope));
     const auto inside = [&](std::size_t i, std::size_t j) {
-      if (i == n - 1) return j >= static_cast<std::size_t>(std::max(0.0, std::ceil(i * slope - w)));
+      if (i == n - 1)
+        return j >= static_cast<std::size_t>(
+                        std::max(0.0, std::ceil(static_cast<double>(i) * slope - w)));
       return std::abs(static_cast<double>(j) - static_cast<double>(i) * slope) <= w + 1e-12;
     };
     const double want = brute_force(a, b, inside);
@@ -159,7 +161,7 @@ TEST_CASE("dtw: early abandoning returns infinity only when the DTW exceeds the 
   for (int trial = 0; trial < 50; ++trial) {
     const Points a = random_walk(rng, 60, 3), b = random_walk(rng, 50, 3);
     const double exact = dtw_exact(a, b);
-    CHECK(dtw_exact(a, b, 0, exact) == exact);          // at the threshold: kept
+    CHECK(dtw_exact(a, b, 0, exact) == exact);  // at the threshold: kept
     CHECK(dtw_exact(a, b, 0, 2 * exact) == exact);
     CHECK(std::isinf(dtw_exact(a, b, 0, 0.5 * exact)));  // far below: abandoned
     const double t = exact * (0.5 + 0.5 * std::uniform_real_distribution<double>(0, 1)(rng));
@@ -189,7 +191,7 @@ TEST_CASE("fastdtw: never below exact DTW, close to it, and exact with a large r
   std::sort(ratios.begin(), ratios.end());
   INFO("worst fast/exact " << worst << ", median at r=10 " << ratios[ratios.size() / 2]);
   CHECK(ratios[ratios.size() / 2] < 1.01);  // radius 10: within 1% on the median case
-  CHECK(worst < 1.25);                       // and within 25% for radius 1 on smooth walks
+  CHECK(worst < 1.25);                      // and within 25% for radius 1 on smooth walks
 }
 
 TEST_CASE("dtw: bad inputs are refused") {

@@ -65,8 +65,10 @@ TEST_CASE("fit: basis centres are equally spaced in time, widths from the spacin
   std::vector<double> c, h;
   make_basis(5, 3.0, 1.0, c, h);
   REQUIRE(c.size() == 5);
-  for (int i = 0; i < 5; ++i) CHECK(c[static_cast<std::size_t>(i)] == Approx(std::exp(-3.0 * i / 4)));
-  for (std::size_t i = 0; i + 1 < 5; ++i) CHECK(h[i] == Approx(1 / ((c[i] - c[i + 1]) * (c[i] - c[i + 1]))));
+  for (int i = 0; i < 5; ++i)
+    CHECK(c[static_cast<std::size_t>(i)] == Approx(std::exp(-3.0 * i / 4)));
+  for (std::size_t i = 0; i + 1 < 5; ++i)
+    CHECK(h[i] == Approx(1 / ((c[i] - c[i + 1]) * (c[i] - c[i + 1]))));
   CHECK(h[4] == h[3]);
   make_basis(1, 3.0, 2.0, c, h);
   CHECK(c == std::vector<double>{1.0});
@@ -94,10 +96,10 @@ TEST_CASE("fit: to_runtime lays out goal, basis and weights as rt::DmpSpec docum
   CHECK(r.spec.basis_offset == 6);
   CHECK(r.spec.weight_offset == 12);
   REQUIRE(r.params.size() == 27);
-  CHECK(r.params[6] == 1);     // first centre
-  CHECK(r.params[9] == 4);     // first width
-  CHECK(r.params[12] == 1);    // first weight of dimension 0
-  CHECK(r.params[26] == 15);   // last weight of e_z
+  CHECK(r.params[6] == 1);    // first centre
+  CHECK(r.params[9] == 4);    // first width
+  CHECK(r.params[12] == 1);   // first weight of dimension 0
+  CHECK(r.params[26] == 15);  // last weight of e_z
   p.weights.pop_back();
   CHECK_THROWS_AS(to_runtime(p), std::invalid_argument);
 }
@@ -148,8 +150,8 @@ PositionFit fit_known_position_dmp(ReferenceDmp truth, double dt) {
   for (std::size_t d = 0; d < truth.weights.size(); ++d) {
     for (std::size_t i = 0; i < nb; ++i) {
       // A weight acts through s psi / sum psi: scale its error by the phase at its centre.
-      r.weights = std::max(r.weights, r.fit.centres[i] *
-                                          std::abs(r.fit.weights[d * nb + i] - truth.weights[d][i]));
+      r.weights = std::max(
+          r.weights, r.fit.centres[i] * std::abs(r.fit.weights[d * nb + i] - truth.weights[d][i]));
     }
   }
   r.weights /= max_weight(truth);
@@ -163,12 +165,12 @@ TEST_CASE("fit: a trajectory of a known position DMP gives back its weights and 
   const PositionFit fine = fit_known_position_dmp(truth, 0.002);
   const PositionFit coarse = fit_known_position_dmp(truth, 0.004);
   INFO("forcing error " << fine.forcing << " (dt 2 ms), " << coarse.forcing << " (4 ms); weight "
-       << fine.weights << "; position " << fine.position << " m");
+                        << fine.weights << "; position " << fine.position << " m");
   // What remains is the error of the derivative estimates, O(dt^2): halving dt divides it by ~4.
   CHECK(coarse.forcing / fine.forcing > 3.0);
   CHECK(coarse.position / fine.position > 3.0);
-  CHECK(fine.forcing < 3e-3);  // of the largest |f|
-  CHECK(fine.weights < 3e-3);  // of the largest |w|
+  CHECK(fine.forcing < 3e-3);   // of the largest |f|
+  CHECK(fine.weights < 3e-3);   // of the largest |w|
   CHECK(fine.position < 2e-5);  // m, for a motion of about 0.2 m
 
   // The runtime's rollout of the true weights reproduces the reference: both integrate the same
@@ -213,7 +215,8 @@ TEST_CASE("fit: a trajectory of a known orientation DMP gives back its weights a
     seg.quaternion.row(static_cast<Eigen::Index>(k)) << q.w(), q.x(), q.y(), q.z();
   }
   const FitTargets tg = prepare_fit(seg, FitOptions{});
-  CHECK((tg.y - e).cwiseAbs().maxCoeff() < 1e-12);  // the learner's e is the generating one
+  // The learner's e is the generating one (its goal, the smoothed end, is exact to ~1e-11 here).
+  CHECK((tg.y - e).cwiseAbs().maxCoeff() < 1e-9);
   const DmpParams fit = fit_dmp(tg, 15, 3.0, FitOptions{});
   CHECK(forcing_error(truth, fit) < 3e-3);  // the derivative estimates' O(dt^2) error, as above
 
@@ -222,8 +225,8 @@ TEST_CASE("fit: a trajectory of a known orientation DMP gives back its weights a
   for (Eigen::Index k = 0; k < static_cast<Eigen::Index>(samples); ++k) {
     const Eigen::Quaterniond a(seg.quaternion(k, 0), seg.quaternion(k, 1), seg.quaternion(k, 2),
                                seg.quaternion(k, 3));
-    const Eigen::Quaterniond b(roll.quaternion(k, 0), roll.quaternion(k, 1),
-                               roll.quaternion(k, 2), roll.quaternion(k, 3));
+    const Eigen::Quaterniond b(roll.quaternion(k, 0), roll.quaternion(k, 1), roll.quaternion(k, 2),
+                               roll.quaternion(k, 3));
     worst = std::max(worst, a.angularDistance(b));
   }
   INFO("max angle error " << worst);
@@ -241,7 +244,8 @@ TEST_CASE("fit: a pose DMP (3-D position + orientation) reproduces a smooth moti
     const double t = 0.01 * static_cast<double>(k);
     const double u = t / 3.0, s = u * u * u * (10 - 15 * u + 6 * u * u);  // minimum jerk
     seg.t.push_back(t);
-    seg.position.row(static_cast<Eigen::Index>(k)) << 0.5 + 0.2 * s, -0.1 * s + 0.02 * std::sin(6 * t), 0.1 * s;
+    seg.position.row(static_cast<Eigen::Index>(k)) << 0.5 + 0.2 * s,
+        -0.1 * s + 0.02 * std::sin(6 * t), 0.1 * s;
     const Eigen::Quaterniond q(Eigen::AngleAxisd(0.8 * s, Eigen::Vector3d(0, 1, 1).normalized()));
     seg.quaternion.row(static_cast<Eigen::Index>(k)) << q.w(), q.x(), q.y(), q.z();
   }
@@ -250,5 +254,7 @@ TEST_CASE("fit: a pose DMP (3-D position + orientation) reproduces a smooth moti
   const PoseSeries roll = rollout(fit, tg.start, tg.dt, n);
   CHECK((roll.position - seg.position).cwiseAbs().maxCoeff() < 2e-4);
   // The final pose is the goal.
-  CHECK((roll.position.row(static_cast<Eigen::Index>(n) - 1) - seg.position.row(static_cast<Eigen::Index>(n) - 1)).norm() < 1e-4);
+  CHECK((roll.position.row(static_cast<Eigen::Index>(n) - 1) -
+         seg.position.row(static_cast<Eigen::Index>(n) - 1))
+            .norm() < 1e-4);
 }

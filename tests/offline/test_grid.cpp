@@ -19,8 +19,10 @@ PoseSeries known_trajectory(int n_basis, double alpha) {
   dmp.tau = 2.0;
   btdmp::test::reference_basis(dmp, n_basis);
   for (std::size_t d = 0; d < 2; ++d) {
-    std::vector<double> w;
-    for (int i = 0; i < n_basis; ++i) w.push_back(0.05 * std::sin(1.7 * i + 2.0 * d));
+    std::vector<double> w(static_cast<std::size_t>(n_basis));
+    for (int i = 0; i < n_basis; ++i) {
+      w[static_cast<std::size_t>(i)] = 0.05 * std::sin(1.7 * i + 2.0 * static_cast<double>(d));
+    }
     dmp.weights.push_back(w);
   }
   dmp.y0 = {0.0, 0.1};
@@ -78,8 +80,8 @@ TEST_CASE("grid: the result does not depend on the thread count") {
     INFO("threads " << threads);
     CHECK(r.dmp.n_basis == one.dmp.n_basis);
     CHECK(r.dmp.alpha == one.dmp.alpha);
-    CHECK(r.dtw == one.dtw);                      // bitwise
-    CHECK(r.dmp.weights == one.dmp.weights);      // bitwise
+    CHECK(r.dtw == one.dtw);                  // bitwise
+    CHECK(r.dmp.weights == one.dmp.weights);  // bitwise
   }
   // FastDTW too.
   g.dtw.kind = DtwKind::Fast;

@@ -48,18 +48,22 @@ TEST_CASE("lasa: one DMP per demo, per-shape medians, and the median over shapes
       d.tau = 2;
       btdmp::test::reference_basis(d, 20);
       for (int k = 0; k < 2; ++k) {
-        std::vector<double> w;
-        for (int i = 0; i < 20; ++i) w.push_back(0.01 * std::sin(0.7 * i + shape + 0.3 * demo + k));
+        std::vector<double> w(20);
+        for (int i = 0; i < 20; ++i) {
+          w[static_cast<std::size_t>(i)] = 0.01 * std::sin(0.7 * i + shape + 0.3 * demo + k);
+        }
         d.weights.push_back(w);
       }
       d.y0 = {-0.04, 0.01 * demo};
       d.v0 = {0, 0};
       btdmp::test::end_at_goal(d, 0.004, 501, 20);
       const Eigen::MatrixXd y = d.integrate(0.004, 501, 20);
-      std::ofstream out(dir / ("Shape" + std::to_string(shape)) / ("demo" + std::to_string(demo) + ".csv"));
+      std::ofstream out(dir / ("Shape" + std::to_string(shape)) /
+                        ("demo" + std::to_string(demo) + ".csv"));
       out.precision(17);
       out << "t,x,y\n";
-      for (Eigen::Index k = 0; k < y.rows(); ++k) out << 0.004 * k << ',' << y(k, 0) << ',' << y(k, 1) << '\n';
+      for (Eigen::Index k = 0; k < y.rows(); ++k)
+        out << 0.004 * static_cast<double>(k) << ',' << y(k, 0) << ',' << y(k, 1) << '\n';
     }
   }
   fs::create_directory(dir / "empty");  // a folder without demos is not a shape
@@ -67,7 +71,8 @@ TEST_CASE("lasa: one DMP per demo, per-shape medians, and the median over shapes
   g.basis = {10, 20};
   g.alpha = {4, 8};
   std::vector<std::string> seen;
-  const LasaReport r = bench_lasa(dir.string(), g, [&](const LasaShape& s) { seen.push_back(s.name); });
+  const LasaReport r =
+      bench_lasa(dir.string(), g, [&](const LasaShape& s) { seen.push_back(s.name); });
   fs::remove_all(dir);
   CHECK(seen == std::vector<std::string>{"Shape0", "Shape1"});
   REQUIRE(r.shapes.size() == 2);

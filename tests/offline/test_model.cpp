@@ -40,7 +40,7 @@ LearnOptions small_grid() {
 }
 
 std::string write_demo(const fs::path& dir, const std::string& name, const Demo& demo) {
-  const std::string path = (dir / name).string();
+  std::string path = (dir / name).string();
   std::ofstream out(path);
   write_demo_csv(out, demo);
   return path;
@@ -129,7 +129,9 @@ TEST_CASE("model: a chained rollout starts each DMP where the previous one ended
   CHECK(markers == handover_total + (m.actions.size() - 1));
   const std::string svg = render_svg("test", panels);
   std::size_t polylines = 0;
-  for (std::size_t p = svg.find("<polyline"); p != std::string::npos; p = svg.find("<polyline", p + 1)) ++polylines;
+  for (std::size_t p = svg.find("<polyline"); p != std::string::npos;
+       p = svg.find("<polyline", p + 1))
+    ++polylines;
   CHECK(polylines == 14);
   CHECK(svg.rfind("</svg>") != std::string::npos);
 }
@@ -141,7 +143,8 @@ TEST_CASE("model: malformed models are refused with the path of the problem") {
 
   nlohmann::json j = good;
   j["format"] = "something-else";
-  CHECK(error_of_model(j) == "m.json: top level: not a btdmp model (\"format\" must be \"btdmp-model\")");
+  CHECK(error_of_model(j) ==
+        "m.json: top level: not a btdmp model (\"format\" must be \"btdmp-model\")");
   j = good;
   j["version"] = 2;
   CHECK(error_of_model(j) == "m.json: version: unsupported version 2 (this build reads 1)");
@@ -156,7 +159,8 @@ TEST_CASE("model: malformed models are refused with the path of the problem") {
   CHECK(error_of_model(j) == "m.json: dmps[0].goal: goal quaternion is not unit");
   j = good;
   j["dmps"][0]["centres"][0] = 1.5;
-  CHECK(error_of_model(j) == "m.json: dmps[0].centres[0]: centres must be non-increasing in (0, 1]");
+  CHECK(error_of_model(j) ==
+        "m.json: dmps[0].centres[0]: centres must be non-increasing in (0, 1]");
   j = good;
   j["actions"][0]["dmps"][0] = "nope";
   CHECK(error_of_model(j) == "m.json: actions[0].dmps[0]: unknown DMP id 'nope'");

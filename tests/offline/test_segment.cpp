@@ -17,8 +17,10 @@ PoseSeries from_known_dmp() {
   dmp.tau = 3.0;
   btdmp::test::reference_basis(dmp, 30);
   for (std::size_t d = 0; d < 3; ++d) {
-    std::vector<double> w;
-    for (int i = 0; i < 30; ++i) w.push_back(0.04 * std::cos(0.9 * i + d));
+    std::vector<double> w(30);
+    for (int i = 0; i < 30; ++i) {
+      w[static_cast<std::size_t>(i)] = 0.04 * std::cos(0.9 * i + static_cast<double>(d));
+    }
     dmp.weights.push_back(w);
   }
   dmp.y0 = {0.1, 0.2, 0.0};

@@ -25,8 +25,8 @@ using nlohmann::json;
 template <class T>
 std::vector<T> parse_grid(const std::string& spec, const std::string& what) {
   const auto fail = [&] {
-    throw CLI::ValidationError(what, "expected FIRST:LAST:STEP, FIRST:LAST or a,b,c; got '" +
-                                         spec + "'");
+    throw CLI::ValidationError(what,
+                               "expected FIRST:LAST:STEP, FIRST:LAST or a,b,c; got '" + spec + "'");
   };
   const auto value = [&](const std::string& s) {
     std::size_t used = 0;
@@ -66,6 +66,7 @@ struct GridArgs {
   std::size_t radius = 1;
   unsigned threads = 0;
   double k = 1000;
+  int half_window = learn::FitOptions{}.derivative_half_window;
   bool json = false;
 };
 
@@ -81,7 +82,12 @@ void add_grid_options(CLI::App* cmd, GridArgs& g) {
       ->capture_default_str();
   cmd->add_option("--radius", g.radius, "FastDTW radius")->capture_default_str();
   cmd->add_option("--threads", g.threads, "worker threads (0 = all cores)")->capture_default_str();
-  cmd->add_option("-K,--stiffness", g.k, "DMP spring constant K")->check(CLI::PositiveNumber)
+  cmd->add_option("-K,--stiffness", g.k, "DMP spring constant K")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--derivative-window", g.half_window,
+                  "half-width (samples) of the local polynomial for velocities and accelerations")
+      ->check(CLI::Range(1, 50))
       ->capture_default_str();
   cmd->add_flag("--json", g.json, "machine-readable output");
 }
@@ -95,6 +101,7 @@ learn::GridOptions grid_options(const GridArgs& g) {
   o.dtw.radius = g.radius;
   o.threads = g.threads;
   o.fit.k = g.k;
+  o.fit.derivative_half_window = g.half_window;
   return o;
 }
 
@@ -109,20 +116,21 @@ class ProgressBar {
   void update(const learn::LearnProgress& p) {
     if (!enabled_) return;
     constexpr int kCells = 24;
-    const int done = p.trajectories == 0
-                         ? 0
-                         : static_cast<int>(kCells * p.trajectory / p.trajectories);
+    const int done =
+        p.trajectories == 0 ? 0 : static_cast<int>(kCells * p.trajectory / p.trajectories);
     std::string bar(static_cast<std::size_t>(done), '#');
     bar.resize(kCells, '.');
     char line[256];
     if (p.attempt != nullptr) {
-      std::snprintf(line, sizeof line, "[%s] trajectory %zu/%zu: samples %zu-%zu N=%d alpha=%g "
-                    "DTW/sample %.2f mm %s", bar.c_str(), p.trajectory + 1, p.trajectories,
-                    p.attempt->first, p.attempt->last, p.attempt->n_basis, p.attempt->alpha,
+      std::snprintf(line, sizeof line,
+                    "[%s] trajectory %zu/%zu: samples %zu-%zu N=%d alpha=%g "
+                    "DTW/sample %.2f mm %s",
+                    bar.c_str(), p.trajectory + 1, p.trajectories, p.attempt->first,
+                    p.attempt->last, p.attempt->n_basis, p.attempt->alpha,
                     1e3 * p.attempt->dtw_per_sample, p.attempt->accepted ? "ok" : "split");
     } else {
-      std::snprintf(line, sizeof line, "[%s] trajectory %zu/%zu: %s", bar.c_str(),
-                    p.trajectory + 1, p.trajectories, p.demo.c_str());
+      std::snprintf(line, sizeof line, "[%s] trajectory %zu/%zu: %s", bar.c_str(), p.trajectory + 1,
+                    p.trajectories, p.demo.c_str());
     }
     std::fprintf(stderr, "\r\033[K%s", line);
     std::fflush(stderr);
@@ -238,17 +246,25 @@ void run_bench_lasa(const BenchArgs& a) {
     if (as_json) {
       json demos = json::array();
       for (const learn::LasaDemoResult& r : s.demos) {
-        demos.push_back({{"file", r.file}, {"n_basis", r.n_basis}, {"alpha", r.alpha},
-                         {"rmse", r.rmse}, {"dtw", r.dtw}, {"seconds", r.seconds}});
+        demos.push_back({{"file", r.file},
+                         {"n_basis", r.n_basis},
+                         {"alpha", r.alpha},
+                         {"rmse", r.rmse},
+                         {"dtw", r.dtw},
+                         {"seconds", r.seconds}});
       }
-      std::cout << json{{"shape", s.name}, {"median_rmse", s.median_rmse},
-                        {"median_dtw", s.median_dtw}, {"seconds", s.seconds}, {"demos", demos}}
+      std::cout << json{{"shape", s.name},
+                        {"median_rmse", s.median_rmse},
+                        {"median_dtw", s.median_dtw},
+                        {"seconds", s.seconds},
+                        {"demos", demos}}
                        .dump()
                 << std::endl;
       return;
     }
     char line[160];
-    std::snprintf(line, sizeof line, "%-18s median_rmse %.6g  median_dtw %.6g  learn %.2f s (%zu demos)",
+    std::snprintf(line, sizeof line,
+                  "%-18s median_rmse %.6g  median_dtw %.6g  learn %.2f s (%zu demos)",
                   s.name.c_str(), s.median_rmse, s.median_dtw, s.seconds, s.demos.size());
     std::cout << line << std::endl;
   };
@@ -278,19 +294,23 @@ void guarded(Result& result, const Body& body) {
 
 void add_learn_commands(CLI::App& app, Result& result) {
   auto learn_args = std::make_shared<LearnArgs>();
-  CLI::App* learn = app.add_subcommand("learn", "learn a DMP library (and action chains) from demos");
+  CLI::App* learn =
+      app.add_subcommand("learn", "learn a DMP library (and action chains) from demos");
   learn->add_option("demos", learn_args->demos, "demonstration CSV files")->required();
   learn->add_option("--out,-o", learn_args->out, "model file to write")->required();
-  learn->add_option("--epsilon", learn_args->epsilon,
-                    "split threshold on the DTW per sample (metres)")
+  learn
+      ->add_option("--epsilon", learn_args->epsilon,
+                   "split threshold on the DTW per sample (metres)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  learn->add_option("--min-split", learn_args->min_split,
-                    "segments of at most this many samples are not split")
+  learn
+      ->add_option("--min-split", learn_args->min_split,
+                   "segments of at most this many samples are not split")
       ->check(CLI::Range(std::size_t{3}, std::size_t{1} << 30))
       ->capture_default_str();
-  learn->add_option("--orientation-weight", learn_args->orientation_weight,
-                    "metres per radian of orientation error in the DTW point cost")
+  learn
+      ->add_option("--orientation-weight", learn_args->orientation_weight,
+                   "metres per radian of orientation error in the DTW point cost")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   add_grid_options(learn, learn_args->grid);

@@ -47,7 +47,7 @@ struct PoseSeries {
 
 // One demonstration file.
 struct Demo {
-  std::string source;                 // the file name as given
+  std::string source;  // the file name as given
   PoseSeries pose;
   std::vector<std::string> features;  // condition column names, in file order
   Eigen::MatrixXd conditions;         // size() x features.size()
@@ -55,12 +55,13 @@ struct Demo {
 };
 
 struct DemoOptions {
-  std::size_t min_samples = 10;             // fewer samples than this is an error
-  std::size_t min_trajectory_samples = 3;   // between two condition changes (boundary included)
-  std::size_t max_line_bytes = 64 * 1024;   // longer lines are an error (bounded memory)
-  std::size_t max_samples = 10'000'000;     // more data rows than this is an error
+  std::size_t min_samples = 10;            // fewer samples than this is an error
+  std::size_t min_trajectory_samples = 3;  // between two condition changes (boundary included)
+  std::size_t max_line_bytes =
+      std::size_t{64} * 1024;            // longer lines are an error (bounded memory)
+  std::size_t max_samples = 10'000'000;  // more data rows than this is an error
   std::size_t max_columns = 256;
-  double quaternion_tolerance = 1e-3;       // | |q| - 1 | beyond this is an error
+  double quaternion_tolerance = 1e-3;  // | |q| - 1 | beyond this is an error
 };
 
 // Reads and validates one demonstration; throws DemoError.
@@ -70,9 +71,9 @@ Demo load_demo(const std::string& path, const DemoOptions& options = {});
 // A piece of a demo over which every condition column is constant (the paper's (t_i, c_i)).
 struct Trajectory {
   std::string source;
-  std::size_t index = 0;              // position within its demo
-  std::size_t first = 0, last = 0;    // demo samples first..last inclusive
-  std::vector<double> conditions;     // one value per Demo::features
+  std::size_t index = 0;            // position within its demo
+  std::size_t first = 0, last = 0;  // demo samples first..last inclusive
+  std::vector<double> conditions;   // one value per Demo::features
   PoseSeries pose;
 };
 

@@ -26,9 +26,9 @@ struct DmpParams {
   int pos_dims = 0;
   bool has_orientation = false;
   int n_basis = 0;
-  double alpha = 0;  // canonical system constant
-  double k = 0;      // spring constant K (D = 2 sqrt(K))
-  double tau = 0;    // the demonstrated duration (s)
+  double alpha = 0;             // canonical system constant
+  double k = 0;                 // spring constant K (D = 2 sqrt(K))
+  double tau = 0;               // the demonstrated duration (s)
   std::vector<double> goal;     // pos_dims positions, then qw, qx, qy, qz when has_orientation
   std::vector<double> centres;  // n_basis, non-increasing in (0, 1]
   std::vector<double> widths;   // n_basis, > 0
@@ -39,9 +39,9 @@ struct DmpParams {
 
 // Where a rollout starts (the demo's first sample of the segment).
 struct StartState {
-  std::vector<double> position;                  // pos_dims
-  std::vector<double> velocity;                  // pos_dims, dx/dt
-  std::array<double, 4> quaternion{1, 0, 0, 0};  // w, x, y, z
+  std::vector<double> position;                     // pos_dims
+  std::vector<double> velocity;                     // pos_dims, dx/dt
+  std::array<double, 4> quaternion{1, 0, 0, 0};     // w, x, y, z
   std::array<double, 3> angular_velocity{0, 0, 0};  // rad/s, world frame
 };
 
@@ -61,19 +61,35 @@ struct FitTargets {
   double tau = 0;  // duration of the segment
   double dt = 0;   // tau / (samples - 1): the rollout step
   double k = 0;
-  std::vector<double> u;        // normalised time (t - t0) / tau of each sample
-  Eigen::MatrixXd y, yd, ydd;   // samples x dims: positions then the log error e
-  Eigen::MatrixXd a;            // samples x dims: (tau^2 ydd + D tau yd) / K - (g - y)
-  std::vector<double> goal;     // per dim (0 for e), then DmpParams::goal layout in goal_out
+  std::vector<double> u;       // normalised time (t - t0) / tau of each sample
+  Eigen::MatrixXd y, yd, ydd;  // samples x dims: positions then the log error e
+  Eigen::MatrixXd a;           // samples x dims: (tau^2 ydd + D tau yd) / K - (g - y)
+  // Least-squares weight of each sample: the inverse noise variance of its target forcing term
+  // (white noise on the samples through the derivative stencil), relative to the quietest
+  // sample. 1 inside a series; smaller where the stencil is one-sided at its ends.
+  std::vector<double> weight;
+  std::vector<double> goal;  // per dim (0 for e), then DmpParams::goal layout in goal_out
   std::vector<double> goal_out;
-  std::vector<double> y0;       // per dim
+  std::vector<double> y0;  // per dim
   StartState start;
 
   int dims() const { return pos_dims + (has_orientation ? 3 : 0); }
 };
 
-// Derivative estimates by a local quadratic least-squares fit (Savitzky-Golay on the actual
-// sample times) over 2h+1 samples, shifted inward at the ends. Returns {first, second}.
+// Local least-squares polynomial (Savitzky-Golay on the actual sample times) over 2h+1 samples:
+// a quadratic on centred windows, a cubic on the windows shifted inward at the ends (both O(dt^2)
+// for the derivatives). Value, first and second derivative at every sample, per column of y.
+// `stencil` describes, per sample, the linear combination of window samples that gives the
+// derivatives, for noise propagation: columns |c1|^2, |c2|^2, c1.c2, c1_i, c2_i, where c1 and c2
+// are the first- and second-derivative weights over the window and c1_i, c2_i their weight on
+// the sample itself.
+struct LocalPolynomial {
+  Eigen::MatrixXd value, first, second;
+  Eigen::Matrix<double, Eigen::Dynamic, 5> stencil;
+};
+LocalPolynomial local_polynomial(const std::vector<double>& t, const Eigen::MatrixXd& y,
+                                 int half_window);
+// {first, second} of local_polynomial.
 std::pair<Eigen::MatrixXd, Eigen::MatrixXd> local_derivatives(const std::vector<double>& t,
                                                               const Eigen::MatrixXd& y,
                                                               int half_window);
@@ -82,7 +98,8 @@ inline constexpr std::size_t kWholeSeries = static_cast<std::size_t>(-1);
 
 // The targets for samples first..last of `series` (default: all of it). The derivative stencil
 // uses samples just outside the segment when the series has them, so that segments inside a
-// trajectory get centred estimates at their ends. The goal is the segment's last sample.
+// trajectory get centred estimates at their ends. The goal is the local polynomial's value at
+// the segment's last sample: that sample, with its tracking noise smoothed out.
 FitTargets prepare_fit(const PoseSeries& series, const FitOptions& options = {},
                        std::size_t first = 0, std::size_t last = kWholeSeries);
 

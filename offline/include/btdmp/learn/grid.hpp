@@ -34,7 +34,7 @@ Points pose_points(const PoseSeries& series, double orientation_weight,
 struct GridResult {
   DmpParams dmp;
   StartState start;
-  double dtw = 0;          // raw DTW (sum over the warp path), metres
+  double dtw = 0;  // raw DTW (sum over the warp path), metres
   std::size_t samples = 0;
   std::size_t candidates = 0;
   std::size_t abandoned = 0;  // early-abandoned DTWs (depends on scheduling; informative only)
@@ -44,8 +44,8 @@ struct GridResult {
 // Grid search for samples first..last of `series` (default: all of it); the samples around the
 // segment only serve the derivative estimates. Throws std::invalid_argument on an empty grid or a
 // segment of fewer than 2 samples. Samples must be equally spaced (see resample_uniform).
-GridResult grid_search(const PoseSeries& series, const GridOptions& options,
-                       std::size_t first = 0, std::size_t last = kWholeSeries);
+GridResult grid_search(const PoseSeries& series, const GridOptions& options, std::size_t first = 0,
+                       std::size_t last = kWholeSeries);
 
 // Number of threads `threads` resolves to (0 = hardware concurrency, at least 1).
 unsigned resolve_threads(unsigned threads);

@@ -38,10 +38,14 @@ using AttemptCallback = std::function<void(const Attempt&)>;
 
 // Algorithm 1 on one trajectory: fit the remaining part; if its DTW per sample exceeds epsilon
 // and it is longer than min_split, halve it and retry on the first half; once accepted, continue
-// with all that remains. Throws std::invalid_argument for min_split < 3 or epsilon < 0.
-SegmentationResult segment_trajectory(const PoseSeries& trajectory, const GridOptions& grid,
+// with all that remains. The trajectory is samples first..last of `series` (default: all of it;
+// the samples around it serve the derivative estimates at its ends), and the sample indices in
+// the result are those of `series`. Throws std::invalid_argument for min_split < 3 or
+// epsilon < 0.
+SegmentationResult segment_trajectory(const PoseSeries& series, const GridOptions& grid,
                                       const SegmentOptions& segment,
-                                      const AttemptCallback& on_attempt = {});
+                                      const AttemptCallback& on_attempt = {}, std::size_t first = 0,
+                                      std::size_t last = kWholeSeries);
 
 struct LearnOptions {
   GridOptions grid;
@@ -50,8 +54,8 @@ struct LearnOptions {
 };
 
 struct LearnProgress {
-  std::size_t trajectory = 0;     // 0-based, over all demos
-  std::size_t trajectories = 0;   // total
+  std::size_t trajectory = 0;    // 0-based, over all demos
+  std::size_t trajectories = 0;  // total
   std::string demo;
   const Attempt* attempt = nullptr;  // null when a trajectory starts
 };

@@ -67,11 +67,11 @@ struct Attempt {
 struct TrajectoryReport {
   std::string demo;
   std::size_t trajectory = 0;
-  std::size_t first = 0, last = 0;        // demo samples
-  std::vector<std::size_t> boundaries;    // demo samples where one DMP hands over to the next
+  std::size_t first = 0, last = 0;      // demo samples
+  std::vector<std::size_t> boundaries;  // demo samples where one DMP hands over to the next
   std::vector<std::string> dmps;
-  std::vector<Attempt> attempts;          // in the order Algorithm 1 made them
-  bool resampled = false;                 // non-uniform sample times were resampled
+  std::vector<Attempt> attempts;  // in the order Algorithm 1 made them
+  bool resampled = false;         // non-uniform sample times were resampled
   double seconds = 0;
 };
 
@@ -87,6 +87,7 @@ struct LearnSettings {
   unsigned threads = 0;
 };
 
+// NOLINTNEXTLINE(bugprone-exception-escape): nlohmann::json's destructor is not provably nothrow
 struct LearnReport {
   LearnSettings settings;
   std::vector<TrajectoryReport> trajectories;
@@ -94,6 +95,7 @@ struct LearnReport {
   nlohmann::json bt;  // the BT stage's report (free-form object; null = none)
 };
 
+// NOLINTNEXTLINE(bugprone-exception-escape): its LearnReport member, see above
 struct Model {
   std::vector<std::string> features;
   std::vector<DmpEntry> dmps;

@@ -12,15 +12,15 @@
 namespace btdmp::learn {
 
 struct SyntheticOptions {
-  double duration = 10.0;          // s
-  double rate = 30.0;              // Hz
-  int via_points = 6;              // including start and end
-  double step = 0.12;              // m: largest move per axis between via-points
-  double max_tilt = 0.4;           // rad: via-point attitudes within this of the start
-  double position_noise = 0.0005;  // m, per axis (standard deviation)
+  double duration = 10.0;            // s
+  double rate = 30.0;                // Hz
+  int via_points = 6;                // including start and end
+  double step = 0.12;                // m: largest move per axis between via-points
+  double max_tilt = 0.4;             // rad: via-point attitudes within this of the start
+  double position_noise = 0.0005;    // m, per axis (standard deviation)
   double orientation_noise = 0.003;  // rad, per axis
-  bool orientation = true;         // false = 3-D position only
-  bool condition = true;           // a feature "holding" that turns 1 at the middle via-point
+  bool orientation = true;           // false = 3-D position only
+  bool condition = true;             // a feature "holding" that turns 1 at the middle via-point
 };
 
 Demo make_synthetic_demo(std::uint64_t seed, const SyntheticOptions& options = {});
