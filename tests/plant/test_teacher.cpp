@@ -193,6 +193,25 @@ TEST_CASE("the obstacle blocks O1's motion and O3's motion clears it") {
   CHECK(o3.success);
 }
 
+TEST_CASE("O2's high carry clears the obstacle: S1 occupied and the obstacle standing") {
+  // O2 carries at tip z 0.30 m, like O3, so that its motion serves also when the obstacle stands
+  // in front of the occupied S1 (the paper's "O3 + S1 occupied -> O2").
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    TeacherConfig c = with_seed(seed);
+    c.obstacle = true;
+    const Demo o2 = run_teacher(Scenario::O2, c);
+    INFO("seed " << seed << ": " << o2.failure);
+    CHECK_FALSE(o2.contacts.shovel_hit_obstacle);
+    CHECK(o2.success);
+    // The override did put the obstacle in the scene, throughout.
+    bool obstacle_seen = !o2.samples.empty();
+    for (const auto& smp : o2.samples) {
+      obstacle_seen = obstacle_seen && smp.features[Feature::OBS];
+    }
+    CHECK(obstacle_seen);
+  }
+}
+
 TEST_CASE("ball_outcome accepts a ball resting in the target and names what is wrong otherwise") {
   PlantConfig c;
   c.scene.ball = {0.5, 0.0, scene::kBinWall + scene::kBallRadius};  // resting in S1

@@ -84,8 +84,12 @@ Script nominal_script(Scenario s) {
       place(sc.via, 0.17, 2.5, -0.03, 0.12, 1.2, via(-0.15, 0.20, 0, 1.0));
       break;
     case Scenario::O2:
+      // Over the occupied S1 the person carries high, as in O3: the blade passes over the
+      // obstacle when it stands too, so O2's motion serves also with S1 occupied and the
+      // obstacle in place. It comes down while tipping, 6 cm short of S2's centre as O3 is of S1's
+      // (from this height the ball flies farther: at 0.27 it overshot S2 in most seeds).
       sc.duck_in_s1 = true;
-      place(sc.via, 0.17, 3.25, 0.27, 0.12, 1.2, via(0.15, 0.20, 0, 1.0));
+      place(sc.via, 0.30, 3.25, 0.24, 0.16, 1.4, via(0.15, 0.20, 0, 1.0));
       break;
     case Scenario::O3:
       // Over the obstacle: carry 13 cm higher, then come down while tipping.
