@@ -39,4 +39,17 @@ if(NOT BTDMP_RUNTIME_ONLY)
   btdmp_add_test_suite(codegen_tests codegen btdmp::gen)
   include(${CMAKE_CURRENT_SOURCE_DIR}/codegen/codegen.cmake)  # generated test tables, float and Cortex-M4F builds, package test
   btdmp_add_test_suite(plant_tests plant btdmp_plant)
+  btdmp_add_test_suite(sim_tests sim btdmp_sim)
+  target_compile_definitions(sim_tests PRIVATE BTDMP_DEMOS_DIR="${CMAKE_SOURCE_DIR}/tools/demos")
+  # btdmp sim's input errors: exactly one line naming the problem, then exit code 1.
+  function(btdmp_add_sim_error_test what message)
+    add_test(NAME "sim: btdmp sim rejects ${what}"
+             COMMAND sh -c "\"$0\" sim \"$@\" 2>&1; echo \"exit $?\"" $<TARGET_FILE:btdmp> ${ARGN})
+    set_tests_properties("sim: btdmp sim rejects ${what}" PROPERTIES
+                         PASS_REGULAR_EXPRESSION "^btdmp: error: ${message}[^\n]*\nexit 1\n$")
+  endfunction()
+  btdmp_add_sim_error_test("a missing model" "/nonexistent.json" /nonexistent.json --scenario O1)
+  btdmp_add_sim_error_test("an unknown scenario" "unknown scenario 'O4'" x.json --scenario O4)
+  btdmp_add_sim_error_test("a malformed disturbance" "bad --disturb 'OBS@soon'"
+                           x.json --scenario O1 --disturb OBS@soon)
 endif()

@@ -15,5 +15,6 @@ void add_gen_commands(CLI::App& app, Result& result);    // cmd_gen.cpp: codegen
 void add_plant_commands(CLI::App& app, Result& result);  // cmd_plant.cpp: demo-gen, teacher-check
 // cmd_bt.cpp: learn-bt, bt-eval, show, export, merge
 void add_bt_commands(CLI::App& app, Result& result);
+void add_sim_commands(CLI::App& app, Result& result);  // cmd_sim.cpp: sim
 
 }  // namespace btdmp::cli

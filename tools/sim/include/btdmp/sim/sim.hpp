@@ -1,0 +1,118 @@
+// The simulator: the runtime controller (linked in-process) driving the ODE plant of the scoop
+// scene at 1 kHz. One trial = one scenario (O1, O2, O3), one seed, optional scheduled
+// disturbances; the result says whether the ball ended in the bin the final scene asks for, why
+// not, which actions ran, and how closely the arm tracked the commands. docs/sim.md describes
+// the cycle, the end of a trial, the DROPPED feature and the measured figures.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "btdmp/learn/model.hpp"
+#include "btdmp/plant/plant.hpp"
+#include "btdmp/plant/teacher.hpp"
+#include "btdmp/rt/model.hpp"
+
+namespace btdmp::gen {
+class RuntimeTables;
+}
+
+namespace btdmp::sim {
+
+// Bad input to the simulator (a malformed disturbance, a feature the plant lacks, a model the
+// runtime rejects). what() is one line naming the problem.
+class SimError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The engineered feature the application computes (docs/editing.md, docs/sim.md).
+inline constexpr std::string_view kDroppedFeature = "DROPPED";
+
+// What the runtime tables do not carry: index -> name of features and actions.
+struct ModelNames {
+  std::vector<std::string> features;
+  std::vector<std::string> actions;
+};
+
+// A learned model ready to run: flattened to the runtime's tables in this build's scalar.
+class SimModel {
+ public:
+  explicit SimModel(const learn::Model& model);  // throws gen::GenError
+  ~SimModel();
+  SimModel(const SimModel&) = delete;
+  SimModel& operator=(const SimModel&) = delete;
+  const rt::Model& model() const;
+  const ModelNames& names() const { return names_; }
+
+ private:
+  std::unique_ptr<gen::RuntimeTables> tables_;
+  ModelNames names_;
+};
+
+struct ScheduledDisturbance {
+  plant::Disturbance kind;
+  double at;  // s of simulated time
+  bool operator==(const ScheduledDisturbance&) const = default;
+};
+// "KIND@SECONDS", e.g. "S1-occupied@1.0". Throws SimError naming the string.
+ScheduledDisturbance parse_disturbance_spec(std::string_view spec);
+
+// One control cycle as seen after the plant stepped (for --trace).
+struct StepRecord {
+  double t;                // s, after the step
+  plant::Pose commanded;   // the controller's output for this step
+  plant::Pose actual;      // true pose of the tracked point after the step
+  plant::Vec3 ball;        // ball centre (for reading a trace, not an input of the controller)
+  int action;              // action index playing, -1 when holding
+  const double* features;  // the model's features this cycle (ModelNames order); valid in the call
+};
+
+struct TrialConfig {
+  plant::Scenario scenario = plant::Scenario::O1;  // O1, O2 or O3: the starting scene
+  std::uint64_t seed = 1;
+  std::vector<ScheduledDisturbance> disturbances;
+  double time_limit = 30.0;   // s of simulated time
+  double settle = 1.0;        // s the root must stay Success (and the ball at rest) to end
+  double ball_jitter = 0.01;  // m, ball start + U(-j, j) in x and y
+  double flip_prob = 0.0;     // per frame and feature; pose noise is the teacher's tracker's
+  std::function<void(const StepRecord&)> on_step;  // called every cycle when set
+};
+
+struct TrialResult {
+  std::uint64_t seed = 0;
+  bool success = false;
+  std::string reason;     // empty on success: timeout, bt-failure, fault:<code>, the ball's outcome
+  double duration = 0.0;  // s simulated
+  std::vector<std::string> actions;  // every action started, in order (repeats when re-started)
+  // Per step while an action plays (not while holding): commanded vs true pose after the step.
+  std::vector<double> translation_error;  // |commanded - true| position, m
+  std::vector<double> orientation_error;  // angle between commanded and true orientation, rad
+  bool operator==(const TrialResult&) const = default;
+};
+
+// Runs one trial. Throws SimError when a model feature is neither a plant feature nor DROPPED,
+// the model does not command a 3-D position with orientation, or the runtime rejects it.
+TrialResult run_trial(const rt::Model& model, const ModelNames& names, const TrialConfig& config);
+
+struct ErrorStats {
+  double median = 0.0;
+  double std = 0.0;  // population standard deviation (divides by n)
+  bool operator==(const ErrorStats&) const = default;
+};
+ErrorStats error_stats(std::vector<double> values);  // zeros for an empty series
+
+struct Summary {
+  int trials = 0;
+  int successes = 0;
+  double success_rate = 0.0;
+  ErrorStats translation, orientation;  // over every step of every trial
+};
+Summary summarize(const std::vector<TrialResult>& results);
+
+}  // namespace btdmp::sim
