@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
               test::reference_model(true).node_count, test::reference_model(true).dmp_count,
               test::kReferenceBasis);
   Segment seg;
-  const int cycles = 20'000;
+  const int cycles = 30'000;  // 7 s in Sequence 3, then Sequence 1: three 5 s DMPs
   int k = 0;
   for (; k < cycles; ++k) {
     const rt::real* scene = k < 7000 ? scene_a : scene_b;
