@@ -102,6 +102,7 @@ Script nominal_script(Scenario s) {
       sc.start_tip = {Vec3(kX, -0.22, 0.17), pitch_quat(-20 * kDeg)};
       sc.ball_start = scene::kDropSpot.vec();
       sc.via = {
+          via(-0.24, 0.30, -20, 0.8),   // up first: clear of the obstacle and the bins
           via(-0.56, 0.12, 75, 1.6),    // back over the ball, blade upright
           via(-0.56, 0.008, 75, 0.8),   // down behind it, tip 8 mm above the table
           via(-0.335, 0.008, 75, 2.5),  // push it into S0
