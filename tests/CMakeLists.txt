@@ -52,4 +52,5 @@ if(NOT BTDMP_RUNTIME_ONLY)
   btdmp_add_sim_error_test("an unknown scenario" "unknown scenario 'O4'" x.json --scenario O4)
   btdmp_add_sim_error_test("a malformed disturbance" "bad --disturb 'OBS@soon'"
                            x.json --scenario O1 --disturb OBS@soon)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/sim/experiments.cmake)  # btdmp experiments: Tables 1, 2; bad input
 endif()

@@ -16,5 +16,7 @@ void add_plant_commands(CLI::App& app, Result& result);  // cmd_plant.cpp: demo-
 // cmd_bt.cpp: learn-bt, bt-eval, show, export, merge
 void add_bt_commands(CLI::App& app, Result& result);
 void add_sim_commands(CLI::App& app, Result& result);  // cmd_sim.cpp: sim
+// cmd_experiments.cpp: experiments (the paper's Tables 1 and 2 and the recovery, simulated)
+void add_experiments_commands(CLI::App& app, Result& result);
 
 }  // namespace btdmp::cli
