@@ -287,22 +287,10 @@ void run_merge(const MergeArgs& a) {
   std::cout << "nodes " << r.bt.report.bt_nodes << std::endl;
 }
 
-template <class Body>
-void guarded(Result& result, const Body& body) {
-  try {
-    body();
-    result.exit_code = 0;
-  } catch (const CLI::Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    std::cerr << "btdmp: error: " << e.what() << "\n";
-    result.exit_code = 1;
-  }
-}
-
 }  // namespace
 
-void add_bt_commands(CLI::App& app, Result& result) {
+// Errors are thrown: main() prints them as one line and exits 1.
+void add_bt_commands(CLI::App& app, Result& /*result*/) {
   auto lb = std::make_shared<LearnBtArgs>();
   CLI::App* learn_bt = app.add_subcommand("learn-bt", "learn a behaviour tree from a labelled CSV");
   learn_bt->add_option("--dataset", lb->dataset, "CSV with a header row")->required();
@@ -310,7 +298,7 @@ void add_bt_commands(CLI::App& app, Result& result) {
   learn_bt->add_option("--features", lb->features, "feature columns a,b,c (default: all others)");
   learn_bt->add_option("--out,-o", lb->out, "tree file to write (bt.json)")->required();
   add_tree_options(learn_bt, lb->tree);
-  learn_bt->callback([lb, &result] { guarded(result, [&] { run_learn_bt(*lb); }); });
+  learn_bt->callback([lb] { run_learn_bt(*lb); });
 
   auto ev = std::make_shared<BtEvalArgs>();
   CLI::App* eval = app.add_subcommand(
@@ -321,12 +309,12 @@ void add_bt_commands(CLI::App& app, Result& result) {
   eval->add_option("--features", ev->features, "feature columns a,b,c (default: all others)");
   eval->add_option("--goal-label", ev->goal_label, "label of goal rows (default: the tree file's)");
   eval->add_flag("--json", ev->json, "print the details as one JSON line first");
-  eval->callback([ev, &result] { guarded(result, [&] { run_bt_eval(*ev); }); });
+  eval->callback([ev] { run_bt_eval(*ev); });
 
   auto show_path = std::make_shared<std::string>();
   CLI::App* show = app.add_subcommand("show", "draw a model's (or bt.json's) tree in the terminal");
   show->add_option("model", *show_path, "model.json or bt.json")->required();
-  show->callback([show_path, &result] { guarded(result, [&] { run_show(*show_path); }); });
+  show->callback([show_path] { run_show(*show_path); });
 
   struct ExportArgs {
     std::string model, format = "btcpp-xml", out;
@@ -338,8 +326,7 @@ void add_bt_commands(CLI::App& app, Result& result) {
       ->check(CLI::IsMember({"btcpp-xml", "dot"}))
       ->capture_default_str();
   exp->add_option("--out,-o", ex->out, "file to write (default: standard output)");
-  exp->callback(
-      [ex, &result] { guarded(result, [&] { run_export(ex->model, ex->format, ex->out); }); });
+  exp->callback([ex] { run_export(ex->model, ex->format, ex->out); });
 
   auto mg = std::make_shared<MergeArgs>();
   CLI::App* merge = app.add_subcommand(
@@ -351,7 +338,7 @@ void add_bt_commands(CLI::App& app, Result& result) {
   merge->add_flag("--no-goal", mg->no_goal,
                   "treat every trajectory as an action (no goal check from the demos' ends)");
   add_tree_options(merge, mg->tree);
-  merge->callback([mg, &result] { guarded(result, [&] { run_merge(*mg); }); });
+  merge->callback([mg] { run_merge(*mg); });
 }
 
 }  // namespace btdmp::cli

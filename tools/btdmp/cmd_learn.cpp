@@ -276,23 +276,10 @@ void run_bench_lasa(const BenchArgs& a) {
   std::cout << "lasa_median_rmse " << r.median_rmse << std::endl;
 }
 
-// Runs a command body and turns an exception into the error message and exit code 1.
-template <class Body>
-void guarded(Result& result, const Body& body) {
-  try {
-    body();
-    result.exit_code = 0;
-  } catch (const CLI::Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    std::cerr << "btdmp: error: " << e.what() << "\n";
-    result.exit_code = 1;
-  }
-}
-
 }  // namespace
 
-void add_learn_commands(CLI::App& app, Result& result) {
+// Errors are thrown: main() prints them as one line and exits 1.
+void add_learn_commands(CLI::App& app, Result& /*result*/) {
   auto learn_args = std::make_shared<LearnArgs>();
   CLI::App* learn =
       app.add_subcommand("learn", "learn a DMP library (and action chains) from demos");
@@ -314,7 +301,7 @@ void add_learn_commands(CLI::App& app, Result& result) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   add_grid_options(learn, learn_args->grid);
-  learn->callback([learn_args, &result] { guarded(result, [&] { run_learn(*learn_args); }); });
+  learn->callback([learn_args] { run_learn(*learn_args); });
 
   auto plot_args = std::make_shared<PlotArgs>();
   CLI::App* plot = app.add_subcommand("plot", "SVG of a demo against the model's rollout");
@@ -322,7 +309,7 @@ void add_learn_commands(CLI::App& app, Result& result) {
   plot->add_option("--demo", plot_args->demo, "demonstration CSV the model was learned from")
       ->required();
   plot->add_option("--out,-o", plot_args->out, "SVG file to write")->required();
-  plot->callback([plot_args, &result] { guarded(result, [&] { run_plot(*plot_args); }); });
+  plot->callback([plot_args] { run_plot(*plot_args); });
 
   auto bench_args = std::make_shared<BenchArgs>();
   CLI::App* bench = app.add_subcommand("bench", "benchmarks");
@@ -333,7 +320,7 @@ void add_learn_commands(CLI::App& app, Result& result) {
       ->required()
       ->check(CLI::ExistingDirectory);
   add_grid_options(lasa, bench_args->grid);
-  lasa->callback([bench_args, &result] { guarded(result, [&] { run_bench_lasa(*bench_args); }); });
+  lasa->callback([bench_args] { run_bench_lasa(*bench_args); });
 }
 
 }  // namespace btdmp::cli
