@@ -8,6 +8,11 @@
 namespace btdmp::rt {
 namespace {
 
+// Most end-hold cycles init accepts (e.g. 10 s at a 10 ns period): a margin below 2^32.
+constexpr std::uint64_t kMaxHoldCycles = 1'000'000'000;
+// A period of 1e9 s or more counts as that (any hold is then one cycle).
+constexpr std::uint64_t kNsPer1e9s = 1'000'000'000'000'000'000;
+
 void record(ControllerCore& c, TraceKind kind, std::uint16_t id, std::uint8_t value) {
   if (c.trace != nullptr) c.trace->push(TraceEvent{c.cycle, kind, value, id});
 }
@@ -75,6 +80,7 @@ std::uint8_t run_motion(ControllerCore& c, const Inputs& in) {
   if (slot.requested != kNoAction && slot.request_seq != slot.active_seq) {
     c.action = slot.requested;
     c.chain_index = 0;
+    c.hold_left = c.hold_cycles;
     slot.active_seq = slot.request_seq;
     slot.progress = Status::Running;
     if (!start_dmp(c)) {
@@ -99,12 +105,15 @@ std::uint8_t run_motion(ControllerCore& c, const Inputs& in) {
       safety_follow(c.safety, c.config.limits, c.pos_dims, c.has_orientation, c.config.dt);
   if (dmp_done(c.dmp)) {
     const ActionSpec& act = c.model->actions[c.action];
-    if (++c.chain_index < act.count) {
+    if (c.chain_index + 1 < act.count) {
+      ++c.chain_index;
       if (!start_dmp(c)) {
         slot.progress = Status::Failure;
         enter_fault(c, Fault::DmpStartFailed, in);
         return kLimitHold;
       }
+    } else if (c.hold_left > 0) {
+      --c.hold_left;  // end hold: the last DMP keeps integrating towards its goal
     } else {
       c.playing = false;
       slot.progress = Status::Success;
@@ -153,8 +162,21 @@ InitError init(ControllerCore& c, const Model& model, const Capacity& capacity,
   const std::uint8_t pos_dims = model.dmp_count > 0 ? model.dmps[0].pos_dims : 0;
   if (!(config.dt > 0) || !std::isfinite(config.dt) || config.bt_divisor == 0 ||
       !(config.tau_scale > 0) || !std::isfinite(config.tau_scale) ||
-      !limits_valid(config.limits, pos_dims)) {
+      !limits_valid(config.limits, pos_dims) || config.end_hold_us > kMaxEndHoldUs) {
     return InitError::BadConfig;
+  }
+  // The end hold in cycles, ceil(hold / dt), in integers: dt rounded to whole nanoseconds, which
+  // is exact for any period that is a whole number of them (also from a float dt).
+  std::uint32_t hold_cycles = 0;
+  if (config.end_hold_us > 0) {
+    const real dt_ns = config.dt * real(1e9);
+    if (!(dt_ns >= real(0.5))) return InitError::BadConfig;  // a period below 1 ns
+    const std::uint64_t dt_whole_ns =
+        dt_ns < real(1e18) ? static_cast<std::uint64_t>(dt_ns + real(0.5)) : kNsPer1e9s;
+    const std::uint64_t hold_ns = std::uint64_t{config.end_hold_us} * 1000u;
+    const std::uint64_t cycles = (hold_ns + dt_whole_ns - 1) / dt_whole_ns;
+    if (cycles > kMaxHoldCycles) return InitError::BadConfig;
+    hold_cycles = static_cast<std::uint32_t>(cycles);
   }
   c = ControllerCore{};
   c.model = &model;
@@ -164,6 +186,7 @@ InitError init(ControllerCore& c, const Model& model, const Capacity& capacity,
   c.pos_dims = pos_dims;
   c.has_orientation = model.dmp_count > 0 && model.dmps[0].has_orientation;
   c.action = kNoAction;
+  c.hold_cycles = hold_cycles;
   c.root_status = Status::Idle;
   reset(model, nodes);
   if (trace != nullptr) trace->clear();

@@ -24,6 +24,7 @@ struct SimArgs {
   std::vector<std::string> disturb;
   double time_limit = 30.0;
   double flip_prob = 0.0;
+  double end_hold = sim::TrialConfig{}.end_hold;
   bool json = false;
   std::string trace;
 };
@@ -130,6 +131,10 @@ int run_sim(const SimArgs& a) {
   if (!(a.time_limit > 0.0)) throw std::runtime_error("--time-limit must be positive");
   config.time_limit = a.time_limit;
   config.flip_prob = a.flip_prob;
+  if (!(a.end_hold >= 0.0 && a.end_hold <= 10.0)) {
+    throw std::runtime_error("--end-hold must be between 0 and 10 s");
+  }
+  config.end_hold = a.end_hold;
   const sim::SimModel model(learn::load_model(a.model));
 
   std::vector<sim::TrialResult> results;
@@ -174,6 +179,9 @@ void add_sim_commands(CLI::App& app, Result& result) {
   c->add_option("--time-limit", a->time_limit, "simulated seconds per trial")
       ->capture_default_str();
   c->add_option("--flip-prob", a->flip_prob, "probability a feature reads inverted in a frame")
+      ->capture_default_str();
+  c->add_option("--end-hold", a->end_hold,
+                "s the last DMP of an action keeps playing before it succeeds (0 = none)")
       ->capture_default_str();
   c->add_flag("--json", a->json, "print the results as JSON");
   c->add_option("--trace", a->trace, "CSV of every control cycle of the first trial");

@@ -259,6 +259,10 @@ TrialResult run_trial(const rt::Model& model, const ModelNames& names, const Tri
   Clock clock(pc.sensors);
   rt::Config rc;
   rc.watchdog_us = clock.watchdog();
+  if (!(c.end_hold >= 0.0 && c.end_hold * 1e6 <= double(rt::kMaxEndHoldUs))) {
+    throw SimError("end hold " + std::to_string(c.end_hold) + " s out of range [0, 10]");
+  }
+  rc.end_hold_us = static_cast<std::uint32_t>(micros(c.end_hold));
   auto controller = std::make_unique<HostController>();  // large: the host capacity's node table
   if (controller->init(model, rc) != rt::InitError::Ok) {
     throw SimError(std::string("the runtime rejects the model: ") +

@@ -24,18 +24,26 @@ enum class Fault : std::uint8_t {
 
 const char* to_string(Fault fault);
 
+// Longest Config::end_hold_us init accepts: 10 s, longer than any demonstrated segment.
+inline constexpr std::uint32_t kMaxEndHoldUs = 10'000'000;
+
 struct Config {
   real dt = real(0.001);        // control period (s)
   std::uint16_t bt_divisor = 1;  // the tree is ticked every bt_divisor control cycles
   real tau_scale = 1;           // temporal scaling applied to every DMP (1 = as demonstrated)
   std::uint32_t watchdog_us = 5000;  // a measurement older than this puts the controller in hold
+  // After the last DMP of an action's chain has run its duration, keep integrating it (it
+  // converges to its goal) this long before the slot reports Success, so that a state change
+  // seen late (perception latency) still halts a Running action. 0 = Success at the duration.
+  // Counted in ceil(end_hold_us / dt) cycles (docs/controller.md); at most kMaxEndHoldUs.
+  std::uint32_t end_hold_us = 0;
   Limits limits{};
 };
 
 enum class InitError : std::uint8_t {
   Ok = 0,
-  BadModel,    // validate() failed; see Controller::model_error()
-  BadConfig,   // dt, bt_divisor, tau_scale or limits out of range
+  BadModel,   // validate() failed; see Controller::model_error()
+  BadConfig,  // dt, bt_divisor, tau_scale, end_hold_us or limits out of range
 };
 
 struct Inputs {
@@ -78,6 +86,8 @@ struct ControllerCore {
   std::uint16_t chain_index;
   std::uint16_t action;  // action playing (kNoAction when holding)
   std::uint16_t node;    // Action node that requested it
+  std::uint32_t hold_cycles;  // Config::end_hold_us in cycles, computed at init
+  std::uint32_t hold_left;    // cycles of the end hold still to run for the playing action
   std::uint32_t cycle;
   std::uint64_t last_now_us;
   Status root_status;

@@ -81,6 +81,13 @@ struct TrialConfig {
   double settle = 1.0;        // s the root must stay Success (and the ball at rest) to end
   double ball_jitter = 0.01;  // m, ball start + U(-j, j) in x and y
   double flip_prob = 0.0;     // per frame and feature; pose noise is the teacher's tracker's
+  // s: the controller's end hold (rt::Config::end_hold_us): the last DMP of a chain keeps
+  // playing this long before the action succeeds, so that a state change the camera reports
+  // after the DMP's end still switches the branch. The demo's segment ended at the frame the
+  // change was seen; here the change can come a frame later (measured: 33 ms in 5 of 25 seeds),
+  // seen one frame period (33.3 ms at 30 Hz) plus the feature latency (0 frames in the plant's
+  // default) after it happens. 3 frames = that frame + 2 of margin. 0 = no hold; at most 10 s.
+  double end_hold = 0.1;
   std::function<void(const StepRecord&)> on_step;  // called every cycle when set
 };
 
