@@ -58,9 +58,8 @@ const learn::Model& edited_model() {
 
 struct Outcome {
   int successes = 0;
-  int valid_drops = 0;      // the carry (*_t1) played at the drop and the spot was clear
-  int valid_successes = 0;  // successes among them
-  int swept = 0;            // valid drops whose trial started sweep_t0
+  int valid_drops = 0;  // the carry (*_t1) played at the drop and the spot was clear
+  int swept = 0;        // valid drops whose trial started sweep_t0
   std::string log;
 };
 
@@ -92,7 +91,6 @@ Outcome run(plant::Scenario s, double t0, double t1) {
     for (const std::string& a : r.actions) swept = swept || a == "sweep_t0";
     o.successes += r.success ? 1 : 0;
     o.valid_drops += valid ? 1 : 0;
-    o.valid_successes += valid && r.success ? 1 : 0;
     o.swept += valid && swept ? 1 : 0;
     o.log += "seed " + std::to_string(i + 1) + " drop@" + std::to_string(at) + " during " +
              at_drop + (valid ? "" : " (not a carry drop)") + ": " +
@@ -103,33 +101,30 @@ Outcome run(plant::Scenario s, double t0, double t1) {
 
 }  // namespace
 
-// Measured (docs/editing.md, part 5): 20/20 in each scenario, every carry drop recovered by one
-// sweep; in O2 3 of the 20 drops (seeds 7, 10, 20) fell into O2's re-scoop loop (O2_t0 playing,
-// docs/sim.md), not into the carry, and those trials succeeded too. Margin: 2 trials.
+// The paper's target is 20/20. Measured (docs/editing.md, part 5): 20/20 in each scenario, every
+// drop a carry drop recovered by one sweep. (Before the controller's end hold, 3 O2 drops fell
+// into a re-scoop of O2_t0 instead of the carry.)
 TEST_CASE("recovery: O1, ball knocked off during the carry, 3.7-7.8 s", "[sim][recovery]") {
   const Outcome o = run(plant::Scenario::O1, 3.7, 7.8);
   INFO(o.log);
-  CHECK(o.valid_drops >= 19);
-  CHECK(o.successes >= 18);
-  CHECK(o.valid_successes >= o.valid_drops - 2);
-  CHECK(o.swept == o.valid_drops);
+  CHECK(o.valid_drops == 20);
+  CHECK(o.successes == 20);
+  CHECK(o.swept == 20);
   CHECK(plant::Plant::ode_message_count() == 0);
 }
 
 TEST_CASE("recovery: O2, ball knocked off during the carry, 3.7-8.95 s", "[sim][recovery]") {
   const Outcome o = run(plant::Scenario::O2, 3.7, 8.95);
   INFO(o.log);
-  CHECK(o.valid_drops >= 15);
-  CHECK(o.successes >= 18);
-  CHECK(o.valid_successes >= o.valid_drops - 2);
-  CHECK(o.swept == o.valid_drops);
+  CHECK(o.valid_drops == 20);
+  CHECK(o.successes == 20);
+  CHECK(o.swept == 20);
 }
 
 TEST_CASE("recovery: O3, ball knocked off during the carry, 3.7-8.25 s", "[sim][recovery]") {
   const Outcome o = run(plant::Scenario::O3, 3.7, 8.25);
   INFO(o.log);
-  CHECK(o.valid_drops >= 19);
-  CHECK(o.successes >= 18);
-  CHECK(o.valid_successes >= o.valid_drops - 2);
-  CHECK(o.swept == o.valid_drops);
+  CHECK(o.valid_drops == 20);
+  CHECK(o.successes == 20);
+  CHECK(o.swept == 20);
 }
