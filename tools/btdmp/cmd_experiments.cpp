@@ -854,6 +854,7 @@ int run_experiments(const ExperimentArgs& a) {
     svgs.push_back(name);
   }
   std::vector<Bar> bars;
+  bars.reserve(table1.size() + table2.size() + recovery.size() + 3);  // rows and their totals
   for (const Row& r : table1)
     bars.push_back({op_name(r.scenario), r.summary.success_rate, r.paper_success});
   if (!table1.empty()) bars.push_back({"Table 1 overall", rate(table1), kPaperTable1Overall});
