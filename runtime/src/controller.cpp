@@ -170,7 +170,7 @@ InitError init(ControllerCore& c, const Model& model, const Capacity& capacity,
   std::uint32_t hold_cycles = 0;
   if (config.end_hold_us > 0) {
     const real dt_ns = config.dt * real(1e9);
-    if (!(dt_ns >= real(0.5))) return InitError::BadConfig;  // a period below 1 ns
+    if (!(dt_ns >= real(1))) return InitError::BadConfig;  // a period below 1 ns
     const std::uint64_t dt_whole_ns =
         dt_ns < real(1e18) ? static_cast<std::uint64_t>(dt_ns + real(0.5)) : kNsPer1e9s;
     const std::uint64_t hold_ns = std::uint64_t{config.end_hold_us} * 1000u;

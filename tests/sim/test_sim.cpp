@@ -91,7 +91,9 @@ TEST_CASE("a trial is deterministic for its seed", "[sim]") {
   const sim::TrialResult b = sim::run_trial(m.model(), m.names(), c);
   CHECK(a == b);
   c.seed = 8;
-  CHECK(!(sim::run_trial(m.model(), m.names(), c) == a));
+  sim::TrialResult other = sim::run_trial(m.model(), m.names(), c);
+  other.seed = a.seed;  // the seed field differs by construction: compare what the trial did
+  CHECK(!(other == a));
 }
 
 TEST_CASE("disturbance specs KIND@SECONDS are parsed, bad ones rejected with a named error",

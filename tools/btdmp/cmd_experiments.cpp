@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -967,6 +968,8 @@ int run_experiments(const ExperimentArgs& a) {
   std::cout << "experiments: wrote " << (out / "experiments.md").string() << ", experiments.json";
   for (const std::string& s : svgs) std::cout << ", " << s;
   std::cout << "; CPU " << fmt("%.1f", cpu_total) << " s; ODE messages " << ode_messages << "\n";
+  // Full precision: a script compares them with the paper's rates (59/60 must not print as less).
+  std::cout << std::setprecision(17);
   if (!table1.empty()) std::cout << "table1_success_rate " << rate(table1) << "\n";
   if (!table2.empty()) std::cout << "table2_success_rate " << rate(table2) << "\n";
   if (!recovery.empty()) std::cout << "recovery_success_rate " << rate(recovery) << "\n";

@@ -179,6 +179,7 @@ void add_sim_commands(CLI::App& app, Result& result) {
   c->add_option("--time-limit", a->time_limit, "simulated seconds per trial")
       ->capture_default_str();
   c->add_option("--flip-prob", a->flip_prob, "probability a feature reads inverted in a frame")
+      ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   c->add_option("--end-hold", a->end_hold,
                 "s the last DMP of an action keeps playing before it succeeds (0 = none)")

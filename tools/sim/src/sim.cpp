@@ -204,7 +204,10 @@ std::optional<std::string> stop_reason(const plant::Plant& p, const rt::Outputs&
       p.ball_velocity().norm() < kBallAtRest) {
     return judge(p);
   }
-  if (t >= c.time_limit) return "timeout";
+  if (t >= c.time_limit) {
+    // The root succeeded but the scene never settled: say what the ball did.
+    return success_since >= 0.0 ? "timeout: " + judge(p) : std::string("timeout");
+  }
   return std::nullopt;
 }
 
@@ -264,9 +267,14 @@ TrialResult run_trial(const rt::Model& model, const ModelNames& names, const Tri
   }
   rc.end_hold_us = static_cast<std::uint32_t>(micros(c.end_hold));
   auto controller = std::make_unique<HostController>();  // large: the host capacity's node table
-  if (controller->init(model, rc) != rt::InitError::Ok) {
-    throw SimError(std::string("the runtime rejects the model: ") +
-                   rt::to_string(controller->model_error()));
+  switch (controller->init(model, rc)) {
+    case rt::InitError::Ok:
+      break;
+    case rt::InitError::BadModel:
+      throw SimError(std::string("the runtime rejects the model: ") +
+                     rt::to_string(controller->model_error()));
+    case rt::InitError::BadConfig:
+      throw SimError("the runtime rejects the controller configuration (period, end hold)");
   }
   plant::Plant p(pc);
   for (const ScheduledDisturbance& d : c.disturbances) p.schedule(d.kind, d.at);
