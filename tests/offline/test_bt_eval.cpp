@@ -2,34 +2,12 @@
 #include <catch2/catch.hpp>
 
 #include "btdmp/learn/bt_eval.hpp"
+#include "support_bt_nodes.hpp"
 
 using namespace btdmp::learn;
+using namespace btdmp::learn::test;
 
 namespace {
-
-BtNode act(const char* a) {
-  BtNode n;
-  n.kind = BtKind::Action;
-  n.action = a;
-  return n;
-}
-
-BtNode cond(const char* f, CompareOp op = CompareOp::IsTrue, double t = 0.5) {
-  BtNode n;
-  n.kind = BtKind::Condition;
-  n.feature = f;
-  n.op = op;
-  n.threshold = t;
-  return n;
-}
-
-BtNode with(BtKind k, std::vector<BtNode> children, std::uint32_t arg = 0) {
-  BtNode n;
-  n.kind = k;
-  n.children = std::move(children);
-  n.arg = arg;
-  return n;
-}
 
 const std::vector<std::string> kFeatures = {"p", "q", "x"};
 

@@ -6,34 +6,12 @@
 #include <nlohmann/json.hpp>
 
 #include "btdmp/learn/bt_export.hpp"
+#include "support_bt_nodes.hpp"
 
 using namespace btdmp::learn;
+using namespace btdmp::learn::test;
 
 namespace {
-
-BtNode act(const char* a) {
-  BtNode n;
-  n.kind = BtKind::Action;
-  n.action = a;
-  return n;
-}
-
-BtNode cond(const std::string& f, CompareOp op = CompareOp::IsTrue, double t = 0.5) {
-  BtNode n;
-  n.kind = BtKind::Condition;
-  n.feature = f;
-  n.op = op;
-  n.threshold = t;
-  return n;
-}
-
-BtNode with(BtKind k, std::vector<BtNode> children, std::uint32_t arg = 0) {
-  BtNode n;
-  n.kind = k;
-  n.children = std::move(children);
-  n.arg = arg;
-  return n;
-}
 
 BtNode sample() {
   return with(

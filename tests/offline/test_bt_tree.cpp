@@ -3,8 +3,10 @@
 #include <nlohmann/json.hpp>
 
 #include "btdmp/learn/bt_tree.hpp"
+#include "support_bt_nodes.hpp"
 
 using namespace btdmp::learn;
+using btdmp::learn::test::with;
 using nlohmann::json;
 
 namespace {
@@ -18,14 +20,6 @@ BtNode leaf(BtKind k, const char* s) {
   if (k == BtKind::Condition) {
     n.feature = s;
   }
-  return n;
-}
-
-BtNode with(BtKind k, std::vector<BtNode> children, std::uint32_t arg = 0) {
-  BtNode n;
-  n.kind = k;
-  n.children = std::move(children);
-  n.arg = arg;
   return n;
 }
 
