@@ -5,6 +5,7 @@
 
 #include "btdmp/learn/bt_eval.hpp"
 #include "btdmp/learn/bt_learn.hpp"
+#include "support_datasets.hpp"
 
 using namespace btdmp::learn;
 
@@ -13,20 +14,7 @@ namespace {
 // The example of test_cart.cpp (path alphas 0, 4/135, 128/405). Collapsing node b (level 1)
 // keeps every row's class: a = 1, b = 1 rows go to B either way (B is their majority, 2 of 3).
 // The root alone (level 2) says A everywhere: the five a = 1 rows change, 4 of 9 agree.
-Dataset nine_rows() {
-  Dataset d;
-  d.features = {"a", "b"};
-  d.add_row({0, 0}, "A");
-  d.add_row({0, 0}, "A");
-  d.add_row({0, 1}, "A");
-  d.add_row({0, 1}, "A");
-  d.add_row({1, 0}, "B");
-  d.add_row({1, 1}, "A");
-  d.add_row({1, 0}, "B");
-  d.add_row({1, 1}, "B");
-  d.add_row({1, 1}, "B");
-  return d;
-}
+using btdmp::learn::test::nine_rows;
 
 }  // namespace
 

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include "btdmp/learn/cart.hpp"
+#include "support_datasets.hpp"
 
 using namespace btdmp::learn;
 
@@ -17,22 +18,7 @@ Dataset one_feature(const std::vector<double>& x, const std::vector<std::string>
   return d;
 }
 
-// The 9-row example of the pruning tests: a = 0 -> A (4 rows); a = 1, b = 0 -> B (2 rows);
-// a = 1, b = 1 -> A, B, B (identical states: an impure leaf whose majority is B).
-Dataset nine_rows() {
-  Dataset d;
-  d.features = {"a", "b"};
-  d.add_row({0, 0}, "A");
-  d.add_row({0, 0}, "A");
-  d.add_row({0, 1}, "A");
-  d.add_row({0, 1}, "A");
-  d.add_row({1, 0}, "B");
-  d.add_row({1, 1}, "A");
-  d.add_row({1, 0}, "B");
-  d.add_row({1, 1}, "B");
-  d.add_row({1, 1}, "B");
-  return d;
-}
+using btdmp::learn::test::nine_rows;  // the 9-row example, shared with the pruning tests
 
 }  // namespace
 
