@@ -5,9 +5,9 @@
 #include <charconv>
 #include <cmath>
 #include <optional>
-#include <random>
 
 #include "btdmp/gen/tables.hpp"
+#include "btdmp/plant/rng.hpp"
 #include "btdmp/rt/controller.hpp"
 
 namespace btdmp::sim {
@@ -86,17 +86,11 @@ class DroppedDetector {
   bool latched_ = false;
 };
 
-// Uniform in [lo, hi) from 53 bits: our own conversion, so trials repeat across standard libraries.
-double uniform(std::mt19937_64& rng, double lo, double hi) {
-  const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-  return lo + (hi - lo) * u;
-}
-
 plant::PlantConfig plant_config(const TrialConfig& c) {
   const plant::Script script = plant::nominal_script(c.scenario);
-  std::mt19937_64 rng(c.seed);
-  const double dx = uniform(rng, -c.ball_jitter, c.ball_jitter);
-  const double dy = uniform(rng, -c.ball_jitter, c.ball_jitter);
+  plant::Rng rng(c.seed);
+  const double dx = rng.uniform(-c.ball_jitter, c.ball_jitter);
+  const double dy = rng.uniform(-c.ball_jitter, c.ball_jitter);
   plant::PlantConfig pc;
   pc.seed = c.seed;
   pc.sensors = plant::TeacherConfig{}.sensors;  // the teacher's tracker: 1 mm, 0.01 rad
