@@ -212,6 +212,8 @@ const char* to_string(Fault fault) {
       return "a DMP refused its start state";
     case Fault::NoProgress:
       return "no progress: an action repeated without changing the features";
+    case Fault::External:
+      return "hold requested by the target (bus fault, stop or e-stop)";
   }
   return "unknown fault";
 }
@@ -304,6 +306,8 @@ StepResult step(ControllerCore& c, const Inputs& in, Outputs& out) {
   std::uint8_t flags = kLimitHold;
   if (const Fault f = check_inputs(c, in); f != Fault::None) {
     enter_fault(c, f, in);
+  } else if (c.hold_requested && c.fault == Fault::None) {
+    enter_fault(c, Fault::External, in);
   } else if (c.fault != Fault::None) {
     safety_hold(c.safety, c.pos_dims);
   } else {
@@ -330,8 +334,13 @@ StepResult step(ControllerCore& c, const Inputs& in, Outputs& out) {
   return result_of(c);
 }
 
+void request_hold(ControllerCore& c) {
+  c.hold_requested = true;
+}
+
 void clear_fault(ControllerCore& c) {
   c.fault = Fault::None;
+  c.hold_requested = false;
   c.slot = ActionSlot{};
   c.playing = false;
   c.action = kNoAction;

@@ -179,6 +179,8 @@ std::string fault_code(rt::Fault f) {
       return "dmp-start-failed";
     case rt::Fault::NoProgress:
       return "no-progress";
+    case rt::Fault::External:
+      return "external";
   }
   return "unknown";
 }

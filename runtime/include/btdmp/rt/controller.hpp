@@ -24,6 +24,9 @@ enum class Fault : std::uint8_t {
   // An Action finished with Success and the (debounced) features were unchanged since it started,
   // so the tree started it again, more than Model::max_repeats times in a row: a loop.
   NoProgress,
+  // The target's I/O layer asked for a hold (request_hold(): a bus fault, a stop or e-stop
+  // command); the target reports its own reason beside this one.
+  External,
 };
 
 const char* to_string(Fault fault);
@@ -136,6 +139,7 @@ struct ControllerCore {
   std::uint16_t repeat_action = kNoAction;  // the action started last
   std::uint32_t repeat_generation = 0;      // filter.generation when it started
   std::uint32_t repeats = 0;                // ineffective repeats of it in a row
+  bool hold_requested = false;              // request_hold(): Fault::External at the next step
 };
 
 // Storage the caller provides: one NodeState per node (at least model.node_count) and an
@@ -151,6 +155,9 @@ InitResult init(ControllerCore& core, const Model& model, const Capacity& capaci
                 const Config& config, const Storage& storage);
 StepResult step(ControllerCore& core, const Inputs& in, Outputs& out);
 void clear_fault(ControllerCore& core);
+// Latches Fault::External at the next step(), from outside the cycle (e.g. the CAN layer on a
+// bus-off or a stop command): the command brakes to rest like on any fault.
+void request_hold(ControllerCore& core);
 
 // The controller a target instantiates: storage for the capacity plus the core. It can be
 // constinit (every member has a constant initialiser), so it sits in .bss, not on a stack.
