@@ -40,7 +40,8 @@ foreach(variant f64 f32)
   if(variant STREQUAL "f32")
     set(prefix "can(float)")
   endif()
-  btdmp_add_test_suite(${suite} can btdmp::runtime_${variant} PREFIX ${prefix})
+  btdmp_add_test_suite(${suite} can btdmp::runtime_${variant} btdmp_reference_model_${variant}
+                       PREFIX ${prefix})
   target_compile_definitions(${suite} PRIVATE
                              BTDMP_CAN_DBC="${PROJECT_SOURCE_DIR}/targets/can/btdmp.dbc")
 endforeach()

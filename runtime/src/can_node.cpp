@@ -48,7 +48,7 @@ std::uint16_t emcy_code(std::uint8_t fault) {
 }
 
 // One EMCY per new fault code, and the CiA 301 "error reset" EMCY when the fault clears.
-void report_fault(Node& n, Outbox& out) {
+void report_fault(ControllerNode& n, Outbox& out) {
   const std::uint8_t code = node_fault_code(n);
   if (code == n.reported_fault) return;
   n.reported_fault = code;
@@ -68,7 +68,7 @@ std::uint16_t wire_index(std::uint16_t index) {
   return index > kWireIndexMax ? kWireNone : index;
 }
 
-void send_status(Node& n, Outbox& out) {
+void send_status(ControllerNode& n, Outbox& out) {
   StatusMsg s{};
   s.state = n.state;
   s.root_status = static_cast<std::uint8_t>(n.last.status);
@@ -87,7 +87,7 @@ void send_status(Node& n, Outbox& out) {
 }
 
 // A node fault holds the arm: the controller brakes to rest on its next cycle.
-void raise(Node& n, NodeFault fault, Outbox& out) {
+void raise(ControllerNode& n, NodeFault fault, Outbox& out) {
   if (n.node_fault == NodeFault::None) n.node_fault = fault;
   if (!holding_fault(n.state)) n.resume_state = n.state;
   n.state = fault == NodeFault::EStop ? RunState::EStop : RunState::Fault;
@@ -96,7 +96,7 @@ void raise(Node& n, NodeFault fault, Outbox& out) {
   send_status(n, out);
 }
 
-void fill_inputs(const Node& n, Inputs& in) {
+void fill_inputs(const ControllerNode& n, Inputs& in) {
   in.now_us = n.clock_us;
   in.stamp_us = n.have_feedback ? n.feedback_stamp_us : 0;
   const std::uint8_t dims = n.core->pos_dims;
@@ -106,7 +106,7 @@ void fill_inputs(const Node& n, Inputs& in) {
   for (std::uint16_t i = 0; i < count; ++i) in.features[i] = real((n.features.bits >> i) & 1u);
 }
 
-void send_setpoint(Node& n, Outbox& out) {
+void send_setpoint(ControllerNode& n, Outbox& out) {
   SetpointMsg m{};
   const std::uint8_t dims = n.core->pos_dims;
   for (std::uint8_t i = 0; i < dims; ++i) {
@@ -128,7 +128,7 @@ void send_setpoint(Node& n, Outbox& out) {
 
 // One control cycle at node time clock_us. Stopped sends no setpoint (the arm holds by itself);
 // every other state steps the controller, which brakes to rest while a hold is latched.
-void run_cycle(Node& n, Outbox& out) {
+void run_cycle(ControllerNode& n, Outbox& out) {
   ++n.counters.cycles;
   if (n.state != RunState::Stopped) {
     Inputs in{};
@@ -148,7 +148,7 @@ void run_cycle(Node& n, Outbox& out) {
   --n.status_countdown;
 }
 
-bool start(Node& n, std::uint64_t hash) {
+bool start(ControllerNode& n, std::uint64_t hash) {
   const bool startable = n.state == RunState::Stopped || n.state == RunState::Hold;
   if (!startable || !n.have_feedback || !model_hash_matches(hash, n.core->model->hash))
     return false;
@@ -157,14 +157,14 @@ bool start(Node& n, std::uint64_t hash) {
   return true;
 }
 
-bool stop(Node& n) {
+bool stop(ControllerNode& n) {
   if (n.state != RunState::Running) return false;
   n.state = RunState::Hold;
   request_hold(*n.core);
   return true;
 }
 
-bool reset_fault(Node& n, Outbox& out) {
+bool reset_fault(ControllerNode& n, Outbox& out) {
   if (!holding_fault(n.state)) return false;
   const bool was_estop = n.state == RunState::EStop;
   n.node_fault = NodeFault::None;
@@ -175,7 +175,7 @@ bool reset_fault(Node& n, Outbox& out) {
   return true;
 }
 
-void handle_command(Node& n, const CommandMsg& cmd, Outbox& out) {
+void handle_command(ControllerNode& n, const CommandMsg& cmd, Outbox& out) {
   bool ok = false;
   switch (cmd.command) {
     case CommandCode::Start:
@@ -198,14 +198,14 @@ void handle_command(Node& n, const CommandMsg& cmd, Outbox& out) {
 
 // An e-stop is honoured even out of sequence (a restarted sender's first frame): stopping is safe
 // to replay. Its id, length and CRC must still be right.
-bool is_estop(const Node& n, const Frame& frame, RxResult r) {
+bool is_estop(const ControllerNode& n, const Frame& frame, RxResult r) {
   if (r != RxResult::WrongSequence && r != RxResult::Repeated) return false;
   CommandMsg cmd{};
   return decode_command(n.config.link, frame, cmd) == CodecError::Ok &&
          cmd.command == CommandCode::EStop;
 }
 
-void on_sync(Node& n, std::uint64_t now_us, Outbox& out) {
+void on_sync(ControllerNode& n, std::uint64_t now_us, Outbox& out) {
   n.last_sync_seen_us = now_us;
   n.sync_seen = true;
   if (n.config.pacing != Pacing::Sync) return;
@@ -213,7 +213,7 @@ void on_sync(Node& n, std::uint64_t now_us, Outbox& out) {
   run_cycle(n, out);
 }
 
-void on_feedback(Node& n, const Frame& frame, Part part) {
+void on_feedback(ControllerNode& n, const Frame& frame, Part part) {
   if (decode_feedback(n.config.link, frame, n.feedback_building) != CodecError::Ok) return;
   if (!assembler_add(n.feedback_parts, part, e2e_counter(part_spec(n.config.link, part), frame)))
     return;
@@ -222,7 +222,8 @@ void on_feedback(Node& n, const Frame& frame, Part part) {
   n.feedback_stamp_us = n.clock_us;
 }
 
-void on_accepted(Node& n, const Frame& frame, Part part, std::uint64_t now_us, Outbox& out) {
+void on_accepted(ControllerNode& n, const Frame& frame, Part part, std::uint64_t now_us,
+                 Outbox& out) {
   const Link& link = n.config.link;
   switch (part) {
     case Part::Sync:
@@ -257,7 +258,7 @@ void on_accepted(Node& n, const Frame& frame, Part part, std::uint64_t now_us, O
   }
 }
 
-void send_heartbeat(Node& n, Outbox& out) {
+void send_heartbeat(ControllerNode& n, Outbox& out) {
   const NmtState nmt =
       n.state == RunState::Running ? NmtState::Operational : NmtState::PreOperational;
   Frame f{};
@@ -267,7 +268,7 @@ void send_heartbeat(Node& n, Outbox& out) {
 
 }  // namespace
 
-NodeError node_init(Node& n, ControllerCore& core, const NodeConfig& config) {
+NodeError node_init(ControllerNode& n, ControllerCore& core, const NodeConfig& config) {
   if (!link_valid(config.link)) return NodeError::BadLink;
   if (config.max_delta < 1 || config.max_delta > 7 || config.status_every == 0 ||
       config.heartbeat_us == 0) {
@@ -277,7 +278,7 @@ NodeError node_init(Node& n, ControllerCore& core, const NodeConfig& config) {
   const std::uint8_t bits = config.link.bus == Bus::Fd ? kFdFeatureBits : kClassicFeatureBits;
   if (core.pos_dims > kWirePosDims || core.model->feature_count > bits)
     return NodeError::ModelTooWide;
-  n = Node{};
+  n = ControllerNode{};
   n.core = &core;
   n.config = config;
   receiver_init(n.rx, config.link, Role::Controller, config.max_delta);
@@ -287,7 +288,7 @@ NodeError node_init(Node& n, ControllerCore& core, const NodeConfig& config) {
   return NodeError::Ok;
 }
 
-void node_receive(Node& n, const Frame& frame, std::uint64_t now_us, Outbox& out) {
+void node_receive(ControllerNode& n, const Frame& frame, std::uint64_t now_us, Outbox& out) {
   Part part = Part::Count_;
   const RxResult r = receive(n.rx, frame, &part);
   if (rx_accepted(r)) {
@@ -297,13 +298,13 @@ void node_receive(Node& n, const Frame& frame, std::uint64_t now_us, Outbox& out
   }
 }
 
-void node_cycle(Node& n, std::uint64_t now_us, Outbox& out) {
+void node_cycle(ControllerNode& n, std::uint64_t now_us, Outbox& out) {
   if (n.config.pacing != Pacing::FreeRunning) return;
   n.clock_us = now_us;
   run_cycle(n, out);
 }
 
-void node_poll(Node& n, std::uint64_t now_us, Outbox& out) {
+void node_poll(ControllerNode& n, std::uint64_t now_us, Outbox& out) {
   if (!n.announced) {  // CiA 301: the boot-up message first
     Frame f{};
     if (encode_heartbeat(n.config.link, Part::HeartbeatController, NmtState::BootUp, f) ==
@@ -327,7 +328,7 @@ void node_poll(Node& n, std::uint64_t now_us, Outbox& out) {
   }
 }
 
-void node_event(Node& n, NodeEvent event, std::uint64_t, Outbox& out) {
+void node_event(ControllerNode& n, NodeEvent event, std::uint64_t, Outbox& out) {
   switch (event) {
     case NodeEvent::BusOff:
       ++n.counters.bus_off;
@@ -356,13 +357,13 @@ void node_event(Node& n, NodeEvent event, std::uint64_t, Outbox& out) {
   }
 }
 
-void node_shutdown(Node& n, Outbox& out) {
+void node_shutdown(ControllerNode& n, Outbox& out) {
   if (n.state == RunState::Running) n.state = RunState::Hold;
   request_hold(*n.core);
   send_status(n, out);
 }
 
-bool node_at_rest(const Node& n) {
+bool node_at_rest(const ControllerNode& n) {
   if (n.state == RunState::Stopped) return true;
   for (std::uint8_t i = 0; i < n.core->pos_dims; ++i)
     if (n.last.velocity[i] != 0) return false;
@@ -371,7 +372,7 @@ bool node_at_rest(const Node& n) {
   return true;
 }
 
-std::uint8_t node_fault_code(const Node& n) {
+std::uint8_t node_fault_code(const ControllerNode& n) {
   if (n.node_fault != NodeFault::None) return static_cast<std::uint8_t>(n.node_fault);
   if (n.state == RunState::Hold || n.state == RunState::Stopped) return 0;  // a requested hold
   return static_cast<std::uint8_t>(n.core->fault);

@@ -73,7 +73,9 @@ void enter_fault(ControllerCore& c, Fault fault, const Inputs& in) {
   }
   c.playing = false;
   c.action = kNoAction;
-  safety_hold(c.safety, c.pos_dims);
+  // A controlled stop: the command brakes to rest within the speed and acceleration limits
+  // (zeroing the velocity at once would be an unbounded acceleration), then stays there.
+  safety_brake(c.safety, c.config.limits, c.pos_dims, c.dt);
 }
 
 // Counts the start of the requested action as a repeat when the same action finished with
@@ -309,7 +311,7 @@ StepResult step(ControllerCore& c, const Inputs& in, Outputs& out) {
   } else if (c.hold_requested && c.fault == Fault::None) {
     enter_fault(c, Fault::External, in);
   } else if (c.fault != Fault::None) {
-    safety_hold(c.safety, c.pos_dims);
+    flags = kLimitHold | safety_brake(c.safety, c.config.limits, c.pos_dims, c.dt);
   } else {
     if (!c.started) start_command(c, in);
     if (c.tree_reads_time) advance_tree_clock(c, in.now_us);

@@ -49,8 +49,8 @@ bool bounded_velocity(real* v, real* accel, real* wanted, std::uint8_t n, real m
 // squared, to spare the square roots on the hot path).
 // Speed and velocity change of the reference within the limits (compared squared, to spare the
 // square roots on the hot path). a_ref may be null (not checked).
-bool passes(const real* v_now, const real* v_ref, const real* a_ref, std::uint8_t n,
-            real max_speed, real max_accel, real dt) {
+bool passes(const real* v_now, const real* v_ref, const real* a_ref, std::uint8_t n, real max_speed,
+            real max_accel, real dt) {
   // The slack admits the rounding of a finite difference against the analytic acceleration.
   const real max_dv = max_accel * dt * (real(1) + real(1e-6));
   return detail::norm2(v_ref, n) <= max_speed * max_speed &&
@@ -83,8 +83,8 @@ bool enforce_box(Setpoint& c, const Limits& limits, std::uint8_t n) {
   return hit;
 }
 
-std::uint8_t follow_position(SafetyState& s, const Setpoint& ref, Setpoint& c,
-                             const Limits& limits, std::uint8_t n, real dt) {
+std::uint8_t follow_position(SafetyState& s, const Setpoint& ref, Setpoint& c, const Limits& limits,
+                             std::uint8_t n, real dt) {
   const real max_step = limits.max_speed * dt;
   if (s.on_track_position &&
       detail::distance2(ref.position, c.position, n) <= max_step * max_step &&
@@ -101,8 +101,8 @@ std::uint8_t follow_position(SafetyState& s, const Setpoint& ref, Setpoint& c,
     const real speed = approach_speed(distance, limits.max_acceleration, dt);
     for (std::uint8_t i = 0; i < n; ++i) wanted[i] = e[i] * (speed / distance);
   }
-  bounded_velocity(c.velocity, c.acceleration, wanted, n, limits.max_speed,
-                   limits.max_acceleration, dt);
+  bounded_velocity(c.velocity, c.acceleration, wanted, n, limits.max_speed, limits.max_acceleration,
+                   dt);
   for (std::uint8_t i = 0; i < n; ++i) c.position[i] += c.velocity[i] * dt;
   const bool hit = enforce_box(c, limits, n);
   real miss[kMaxPosDims];
@@ -137,8 +137,8 @@ void chase_orientation(SafetyState& s, const Setpoint& ref, Setpoint& c, const L
     const real speed = approach_speed(angle, limits.max_angular_acceleration, dt);
     for (int i = 0; i < 3; ++i) wanted[i] = e[i] * (speed / angle);
   }
-  bounded_velocity(c.angular_velocity, c.angular_acceleration, wanted, 3,
-                   limits.max_angular_speed, limits.max_angular_acceleration, dt);
+  bounded_velocity(c.angular_velocity, c.angular_acceleration, wanted, 3, limits.max_angular_speed,
+                   limits.max_angular_acceleration, dt);
   real turn[3];
   for (int i = 0; i < 3; ++i) turn[i] = c.angular_velocity[i] * dt;
   so3::turn(c.quaternion, turn);
@@ -237,20 +237,6 @@ std::uint8_t safety_brake(SafetyState& s, const Limits& limits, std::uint8_t pos
   s.on_track_position = true;
   s.on_track_orientation = true;
   return hit ? kLimitBox : kLimitNone;
-}
-
-void safety_hold(SafetyState& s, std::uint8_t pos_dims) {
-  Setpoint& c = s.command();
-  for (std::uint8_t i = 0; i < pos_dims; ++i) {
-    c.velocity[i] = 0;
-    c.acceleration[i] = 0;
-  }
-  for (int i = 0; i < 3; ++i) {
-    c.angular_velocity[i] = 0;
-    c.angular_acceleration[i] = 0;
-  }
-  s.on_track_position = true;
-  s.on_track_orientation = true;
 }
 
 }  // namespace btdmp::rt

@@ -148,18 +148,6 @@ TEST_CASE("orientation is chased with bounded angular speed and acceleration") {
   CHECK(std::fabs(dot) == Approx(1).margin(1e-6));
 }
 
-TEST_CASE("hold keeps the pose and zeroes the motion") {
-  SafetyState s;
-  const real p[3] = {real(0.1), real(0.2), real(0.3)};
-  safety_reset(s, p, kIdentity, 3);
-  s.command().velocity[0] = 1;
-  s.command().angular_velocity[2] = 1;
-  safety_hold(s, 3);
-  CHECK(s.command().position[0] == real(0.1));
-  CHECK(s.command().velocity[0] == 0);
-  CHECK(s.command().angular_velocity[2] == 0);
-}
-
 TEST_CASE("limits are validated") {
   Limits l;
   CHECK(limits_valid(l, 3));

@@ -86,8 +86,8 @@ struct NodeCounters {
   std::uint32_t deadline_misses;
 };
 
-// All members have constant initialisers: a Node can be constinit beside its Controller.
-struct Node {
+// All members have constant initialisers: a ControllerNode can be constinit beside its Controller.
+struct ControllerNode {
   ControllerCore* core = nullptr;
   NodeConfig config{};
   Receiver rx{};
@@ -124,18 +124,18 @@ enum class NodeError : std::uint8_t {
 
 const char* to_string(NodeError error);
 
-NodeError node_init(Node& node, ControllerCore& core, const NodeConfig& config);
-void node_receive(Node& node, const Frame& frame, std::uint64_t now_us, Outbox& out);
-void node_cycle(Node& node, std::uint64_t now_us, Outbox& out);
-void node_poll(Node& node, std::uint64_t now_us, Outbox& out);
-void node_event(Node& node, NodeEvent event, std::uint64_t now_us, Outbox& out);
-void node_shutdown(Node& node, Outbox& out);
+NodeError node_init(ControllerNode& node, ControllerCore& core, const NodeConfig& config);
+void node_receive(ControllerNode& node, const Frame& frame, std::uint64_t now_us, Outbox& out);
+void node_cycle(ControllerNode& node, std::uint64_t now_us, Outbox& out);
+void node_poll(ControllerNode& node, std::uint64_t now_us, Outbox& out);
+void node_event(ControllerNode& node, NodeEvent event, std::uint64_t now_us, Outbox& out);
+void node_shutdown(ControllerNode& node, Outbox& out);
 
 // True when the last command is at rest (zero velocity): after node_shutdown() the target keeps
 // running cycles until this holds, so the arm is left holding, not moving.
-bool node_at_rest(const Node& node);
+bool node_at_rest(const ControllerNode& node);
 
 // The fault code the status frame and EMCY carry: the node fault if any, else the rt::Fault.
-std::uint8_t node_fault_code(const Node& node);
+std::uint8_t node_fault_code(const ControllerNode& node);
 
 }  // namespace btdmp::rt::can

@@ -28,7 +28,7 @@ enum LimitFlags : std::uint8_t {
   kLimitSpeed = 1 << 0,         // translational speed or acceleration bounded the command
   kLimitAngular = 1 << 1,       // angular speed or acceleration bounded the command
   kLimitBox = 1 << 2,           // the workspace box stopped an axis
-  kLimitHold = 1 << 3,          // fault hold: zero velocity at the last commanded pose
+  kLimitHold = 1 << 3,          // fault hold: braking to rest within the limits, then at rest
 };
 
 // The commanded setpoint.
@@ -68,8 +68,5 @@ std::uint8_t safety_follow(SafetyState& state, const Limits& limits, std::uint8_
 // No reference (nothing playing): decelerates to rest within the limits.
 std::uint8_t safety_brake(SafetyState& state, const Limits& limits, std::uint8_t pos_dims,
                           real dt);
-
-// Fault: zero velocity and acceleration at the last commanded pose.
-void safety_hold(SafetyState& state, std::uint8_t pos_dims);
 
 }  // namespace btdmp::rt
