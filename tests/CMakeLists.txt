@@ -86,3 +86,4 @@ if(BTDMP_BUILD_TOOLS)
                            x.json --scenario O1 --disturb OBS@soon)
   include(${CMAKE_CURRENT_SOURCE_DIR}/sim/experiments.cmake)  # btdmp experiments: Tables 1, 2; bad input
 endif()
+include(${CMAKE_CURRENT_SOURCE_DIR}/canvm/canvm.cmake)  # SocketCAN tests in a QEMU-booted kernel (label can)

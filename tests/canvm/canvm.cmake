@@ -1,0 +1,74 @@
+# SocketCAN tests on a real Linux kernel: each test boots a Debian kernel under QEMU (TCG) with
+# tools/canvm/run and runs one script of this folder inside it (docs/can.md, "Testing on a real
+# kernel"). Label `can`; one VM at a time (RESOURCE_LOCK canvm), because the machine has 2 cores.
+#
+# Missing QEMU or kernel is a failing test, not a skip: a CI job that shows green without having
+# booted a single VM would hide that the CAN path is untested. Configure with
+# -DBTDMP_CAN_VM_TESTS=OFF to leave the tests out on purpose.
+option(BTDMP_CAN_VM_TESTS "Register the CAN tests that boot a Linux kernel under QEMU" ON)
+
+# The fault-injection bridge the VM tests run between vcan0 and vcan1 (a plain host build: the
+# host has <linux/can.h> even where its kernel has no CAN).
+add_executable(can_bridge ${CMAKE_CURRENT_LIST_DIR}/can_bridge.cpp)
+target_link_libraries(can_bridge PRIVATE btdmp_warnings)
+
+if(NOT BTDMP_CAN_VM_TESTS)
+  return()
+endif()
+
+set(canvm_run ${PROJECT_SOURCE_DIR}/tools/canvm/run)
+set(canvm_dir ${CMAKE_CURRENT_LIST_DIR})
+set(canvm_out ${CMAKE_CURRENT_BINARY_DIR}/canvm)  # each test's /out, kept for inspection
+find_program(BTDMP_QEMU_X86 qemu-system-x86_64)
+file(GLOB canvm_kernels /boot/vmlinuz-*-amd64)
+
+if(NOT BTDMP_QEMU_X86 OR NOT canvm_kernels)
+  add_test(NAME "can(vm): qemu-system-x86_64 and a Debian amd64 kernel are installed"
+           COMMAND sh -c "echo 'qemu-system-x86_64 or /boot/vmlinuz-*-amd64 missing: run tools/setup, then cmake again' >&2; exit 1")
+  set_tests_properties("can(vm): qemu-system-x86_64 and a Debian amd64 kernel are installed"
+                       PROPERTIES LABELS can)
+  return()
+endif()
+
+# canvm_add_test(NAME SCRIPT [KVASER] [TIMEOUT s] [ENV NAME=VALUE...] [FILES file...]
+#                [EXPECT_EXIT code] [PASS_REGEX re])
+# runs SCRIPT in a VM; the test passes when the script exits 0 (or EXPECT_EXIT).
+function(canvm_add_test name script)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "KVASER" "TIMEOUT;EXPECT_EXIT;PASS_REGEX" "ENV;FILES")
+  if(NOT arg_TIMEOUT)
+    set(arg_TIMEOUT 90)
+  endif()
+  set(options --timeout ${arg_TIMEOUT} --out ${canvm_out}/${script})
+  if(arg_KVASER)
+    list(APPEND options --kvaser)
+  endif()
+  foreach(e IN LISTS arg_ENV)
+    list(APPEND options --env ${e})
+  endforeach()
+  set(test_name "can(vm): ${name}")
+  # The out directory is emptied first so that a check never reads a previous run's log.
+  set(command sh -c "rm -rf \"$1\" && shift && exec \"$@\"" canvm ${canvm_out}/${script}
+      ${canvm_run} ${options} ${canvm_dir}/${script} ${arg_FILES})
+  if(DEFINED arg_EXPECT_EXIT)
+    # Newlines, not semicolons, separate the commands: CMake would split the list at a ';'.
+    set(command sh -c "\"$@\"\nrc=$?\necho \"canvm exit $rc\"\n[ $rc = ${arg_EXPECT_EXIT} ]" canvm
+        ${command})
+  endif()
+  add_test(NAME "${test_name}" COMMAND ${command})
+  # The ctest timeout stays above the VM's own, so the runner reports why it stopped.
+  math(EXPR ctest_timeout "${arg_TIMEOUT} + 30")
+  set_tests_properties("${test_name}" PROPERTIES LABELS can TIMEOUT ${ctest_timeout}
+                       RESOURCE_LOCK canvm)
+  if(arg_PASS_REGEX)
+    set_tests_properties("${test_name}" PROPERTIES PASS_REGULAR_EXPRESSION "${arg_PASS_REGEX}")
+  endif()
+endfunction()
+
+# The runner itself: exit codes and failure reports.
+canvm_add_test("the runner returns the script's exit code" exit_code.sh TIMEOUT 60
+               EXPECT_EXIT 7)
+canvm_add_test("the runner stops a hung VM at its timeout and says so" hang.sh TIMEOUT 20
+               EXPECT_EXIT 3 PASS_REGEX "canvm: the VM timed out after 20 s[^\n]*\ncanvm exit 3")
+# The kernel's CAN stack, with can-utils only.
+canvm_add_test("vcan0 carries CAN FD and classic frames byte for byte" vcan_roundtrip.sh)
+canvm_add_test("two kvaser_pci cards at 1 Mbit/s carry frames can0 -> can1" kvaser.sh KVASER)
