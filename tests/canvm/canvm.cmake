@@ -72,3 +72,6 @@ canvm_add_test("the runner stops a hung VM at its timeout and says so" hang.sh T
 # The kernel's CAN stack, with can-utils only.
 canvm_add_test("vcan0 carries CAN FD and classic frames byte for byte" vcan_roundtrip.sh)
 canvm_add_test("two kvaser_pci cards at 1 Mbit/s carry frames can0 -> can1" kvaser.sh KVASER)
+# The fault-injection bridge, each rule against frames written out by hand.
+canvm_add_test("can_bridge forwards both ways and drops, corrupts, replays, shortens as told"
+               bridge.sh TIMEOUT 150 FILES $<TARGET_FILE:can_bridge>)
