@@ -31,10 +31,10 @@ if(NOT BTDMP_QEMU_X86 OR NOT canvm_kernels)
 endif()
 
 # canvm_add_test(NAME SCRIPT [KVASER] [TIMEOUT s] [ENV NAME=VALUE...] [FILES file...]
-#                [EXPECT_EXIT code] [PASS_REGEX re])
+#                [EXPECT_EXIT code] [PASS_REGEX re] [FIXTURES fixture])
 # runs SCRIPT in a VM; the test passes when the script exits 0 (or EXPECT_EXIT).
 function(canvm_add_test name script)
-  cmake_parse_arguments(PARSE_ARGV 2 arg "KVASER" "TIMEOUT;EXPECT_EXIT;PASS_REGEX" "ENV;FILES")
+  cmake_parse_arguments(PARSE_ARGV 2 arg "KVASER" "TIMEOUT;EXPECT_EXIT;PASS_REGEX;FIXTURES" "ENV;FILES")
   if(NOT arg_TIMEOUT)
     set(arg_TIMEOUT 90)
   endif()
@@ -59,6 +59,9 @@ function(canvm_add_test name script)
   math(EXPR ctest_timeout "${arg_TIMEOUT} + 30")
   set_tests_properties("${test_name}" PROPERTIES LABELS can TIMEOUT ${ctest_timeout}
                        RESOURCE_LOCK canvm)
+  if(arg_FIXTURES)
+    set_tests_properties("${test_name}" PROPERTIES FIXTURES_REQUIRED ${arg_FIXTURES})
+  endif()
   if(arg_PASS_REGEX)
     set_tests_properties("${test_name}" PROPERTIES PASS_REGULAR_EXPRESSION "${arg_PASS_REGEX}")
   endif()
@@ -75,3 +78,23 @@ canvm_add_test("two kvaser_pci cards at 1 Mbit/s carry frames can0 -> can1" kvas
 # The fault-injection bridge, each rule against frames written out by hand.
 canvm_add_test("can_bridge forwards both ways and drops, corrupts, replays, shortens as told"
                bridge.sh TIMEOUT 150 FILES $<TARGET_FILE:can_bridge>)
+
+# The project's own binaries from here on: the models they run, learned on the host from the
+# committed demonstrations as tools/demo does (about a second).
+if(NOT TARGET btdmp)
+  return()
+endif()
+set(canvm_models ${canvm_out}/models)
+add_test(NAME "can(vm): learn the episode models"
+         COMMAND sh -c "set -e
+mkdir -p \"$1\"
+for s in O1 O2 O3; do \"$0\" learn \"$2/$s.csv\" --out \"$1/$s.json\" >/dev/null; done
+\"$0\" merge \"$1/O1.json\" \"$1/O2.json\" \"$1/O3.json\" --out \"$1/combined.json\" >/dev/null
+\"$0\" sim \"$1/O1.json\" --scenario O1 --trials 1 --seed 1 | grep 'successes; tracking error' | sed 's/; [0-9]* ms CPU per trial//' >\"$1/O1-sim.txt\""
+                 $<TARGET_FILE:btdmp> ${canvm_models} ${PROJECT_SOURCE_DIR}/tools/demos)
+set_tests_properties("can(vm): learn the episode models" PROPERTIES LABELS can
+                     FIXTURES_SETUP canvm_models)
+canvm_add_test("btdmp (dynamically linked) runs in the guest as on the host" btdmp_sim.sh
+               FIXTURES canvm_models
+               FILES $<TARGET_FILE:btdmp> ${canvm_models}/O1.json=/data/model.json
+                     ${canvm_models}/O1-sim.txt=/data/expected.txt)

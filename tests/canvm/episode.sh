@@ -1,0 +1,110 @@
+# One episode over SocketCAN: btdmp-controller and btdmp armsim as two processes, the bus logged
+# with candump, the log judged by btdmp can-check. With FAULT set, the two sit on either side of
+# can_bridge (or a flood, or an interface going down) and the fault checks apply instead.
+#
+# Environment (tests/canvm/canvm.cmake sets it per test):
+#   SCENARIO   O1|O2|O3                 MODEL   the model in the guest (default /data/model.json)
+#   BUS        fd|classic (default fd)  PACE    sync|free (default sync)
+#   CTRL_IF    the controller's interface (default vcan0)
+#   ARM_IF     armsim's (default: CTRL_IF; vcan1 when BRIDGE is set)
+#   DISTURB    armsim --disturb values, space-separated (e.g. "S1-occupied@1.0")
+#   BRIDGE     can_bridge arguments between CTRL_IF and ARM_IF (e.g. "--rule drop:any:0.1")
+#   FLOOD      cangen arguments run on ARM_IF during the episode (e.g. "-g 0 -I r -L r")
+#   UPDOWN     "T D": take ARM_IF down at T s after the start for D s
+#   FAULT      set: a fault test (below); EXPECT_SUCCESS 1 (default), 0, or any
+# Checks, clean episode: armsim exits 0 printing "success 1" last; the controller exits 0 on
+# SIGTERM; can-check of the log exits 0 and reports 0 E2E errors, 0 invalid frames, 0 missing
+# setpoints, and as many setpoints as SYNCs (one setpoint per SYNC).
+# Checks, fault test: no process dies of a signal or errs (armsim 0 or 1, controller 0, bridge
+# 0); the controller sent an EMCY frame (0x081, CiA 301) once the fault began; armsim's verdict
+# is EXPECT_SUCCESS; can-check's report on the controller's side of the bus is kept in /out.
+set -u
+MODEL=${MODEL:-/data/model.json}
+BUS=${BUS:-fd}
+PACE=${PACE:-sync}
+CTRL_IF=${CTRL_IF:-vcan0}
+if [ -n "${BRIDGE:-}" ]; then ARM_IF=${ARM_IF:-vcan1}; else ARM_IF=${ARM_IF:-$CTRL_IF}; fi
+EXPECT_SUCCESS=${EXPECT_SUCCESS:-1}
+failures=0
+check() {
+  if "$@"; then echo "ok: $what"; else echo "FAIL: $what"; failures=$((failures + 1)); fi
+}
+field() { sed -n "s/^$1 \([0-9]*\)$/\1/p" check.txt | tail -n 1; }  # a "name N" line of can-check
+t0=$(cut -d' ' -f1 /proc/uptime)
+elapsed() { awk -v a="$t0" -v b="$(cut -d' ' -f1 /proc/uptime)" 'BEGIN { printf "%.2f", b - a }'; }
+
+# The controller's side of the bus is what the log judges: what it sent and what reached it.
+candump -L "$CTRL_IF" >bus.log &
+dump=$!
+bridge=
+if [ -n "${BRIDGE:-}" ]; then
+  # shellcheck disable=SC2086  # BRIDGE is a list of arguments
+  can_bridge "$CTRL_IF" "$ARM_IF" $BRIDGE >bridge.txt 2>&1 &
+  bridge=$!
+fi
+sleep 0.3
+btdmp-controller --can "$CTRL_IF" --model "$MODEL" --bus "$BUS" --pace "$PACE" >controller.txt 2>&1 &
+ctrl=$!
+sleep 0.5  # the controller is listening before the arm sends Start
+
+set -- --can "$ARM_IF" --scenario "$SCENARIO" --model "$MODEL" --bus "$BUS"
+for d in ${DISTURB:-}; do set -- "$@" --disturb "$d"; done
+flood=
+if [ -n "${FLOOD:-}" ]; then
+  # shellcheck disable=SC2086
+  cangen "$ARM_IF" $FLOOD >/dev/null 2>&1 &
+  flood=$!
+fi
+if [ -n "${UPDOWN:-}" ]; then
+  updown_at=${UPDOWN%% *}
+  updown_for=${UPDOWN##* }
+  (sleep "$updown_at"; ip link set "$ARM_IF" down; sleep "$updown_for"; ip link set "$ARM_IF" up) &
+fi
+echo "episode: btdmp armsim $* (at $(elapsed) s)"
+btdmp armsim "$@" >armsim.txt 2>&1
+arm_rc=$?
+echo "episode: armsim exited $arm_rc after $(elapsed) s"
+tail -n 20 armsim.txt
+[ -n "$flood" ] && kill -INT "$flood" 2>/dev/null
+kill -TERM "$ctrl"
+wait "$ctrl"
+ctrl_rc=$?
+tail -n 20 controller.txt
+if [ -n "$bridge" ]; then
+  kill -TERM "$bridge"
+  wait "$bridge"
+  bridge_rc=$?
+  cat bridge.txt
+fi
+sleep 0.2  # the controller's last status frame is in the log
+kill -INT "$dump"
+wait "$dump" 2>/dev/null
+echo "episode: $(wc -l <bus.log) frames logged"
+btdmp can-check bus.log --bus "$BUS" >check.txt 2>&1
+check_rc=$?
+cat check.txt
+
+verdict=$(tail -n 1 armsim.txt)
+what="the controller exits 0 after SIGTERM (got $ctrl_rc)" check [ "$ctrl_rc" = 0 ]
+if [ -z "${FAULT:-}" ]; then
+  what="armsim exits 0 (got $arm_rc)" check [ "$arm_rc" = 0 ]
+  what="armsim's last line is 'success 1' (got '$verdict')" check [ "$verdict" = "success 1" ]
+  what="can-check exits 0 (got $check_rc)" check [ "$check_rc" = 0 ]
+  for f in e2e_errors invalid_frames missing_setpoints; do
+    what="can-check: $f 0 (got '$(field $f)')" check [ "$(field $f)" = 0 ]
+  done
+  what="can-check: frames, SYNCs and setpoints present" check [ "$(field frames)" -gt 0 -a "$(field sync)" -gt 0 ]
+  what="can-check: one setpoint per SYNC ($(field setpoints) setpoints, $(field sync) SYNCs)" \
+    check [ "$(field setpoints)" = "$(field sync)" ]
+else
+  what="armsim ends with a verdict, not a crash (exit $arm_rc)" check [ "$arm_rc" = 0 -o "$arm_rc" = 1 ]
+  [ -n "$bridge" ] && what="the bridge exits 0 (got $bridge_rc)" check [ "$bridge_rc" = 0 ]
+  what="can-check ran to the end (exit $check_rc; signals are >= 128)" check [ "$check_rc" -lt 128 ]
+  what="the controller sent an EMCY frame (0x081)" check grep -q ' 081#' bus.log
+  case $EXPECT_SUCCESS in
+    1 | 0) what="armsim's verdict is 'success $EXPECT_SUCCESS' (got '$verdict')" \
+             check [ "$verdict" = "success $EXPECT_SUCCESS" ] ;;
+  esac
+fi
+echo "episode: $failures failures, $(elapsed) s"
+[ "$failures" = 0 ]
