@@ -38,7 +38,9 @@ function(canvm_add_test name script)
   if(NOT arg_TIMEOUT)
     set(arg_TIMEOUT 90)
   endif()
-  set(options --timeout ${arg_TIMEOUT} --out ${canvm_out}/${script})
+  string(MAKE_C_IDENTIFIER "${name}" id)
+  set(out ${canvm_out}/${id})
+  set(options --timeout ${arg_TIMEOUT} --out ${out})
   if(arg_KVASER)
     list(APPEND options --kvaser)
   endif()
@@ -47,7 +49,7 @@ function(canvm_add_test name script)
   endforeach()
   set(test_name "can(vm): ${name}")
   # The out directory is emptied first so that a check never reads a previous run's log.
-  set(command sh -c "rm -rf \"$1\" && shift && exec \"$@\"" canvm ${canvm_out}/${script}
+  set(command sh -c "rm -rf \"$1\" && shift && exec \"$@\"" canvm ${out}
       ${canvm_run} ${options} ${canvm_dir}/${script} ${arg_FILES})
   if(DEFINED arg_EXPECT_EXIT)
     # Newlines, not semicolons, separate the commands: CMake would split the list at a ';'.
@@ -98,3 +100,41 @@ canvm_add_test("btdmp (dynamically linked) runs in the guest as on the host" btd
                FIXTURES canvm_models
                FILES $<TARGET_FILE:btdmp> ${canvm_models}/O1.json=/data/model.json
                      ${canvm_models}/O1-sim.txt=/data/expected.txt)
+
+# Episodes and fault tests: btdmp-controller and btdmp armsim as two processes in the guest
+# (episode.sh documents the checks). They switch on when the Linux target is merged.
+if(NOT TARGET btdmp-controller)
+  return()
+endif()
+set(canvm_bins $<TARGET_FILE:btdmp> $<TARGET_FILE:btdmp-controller> $<TARGET_FILE:can_bridge>)
+function(canvm_add_episode name model)
+  canvm_add_test("${name}" episode.sh TIMEOUT 120 FIXTURES canvm_models
+                 FILES ${canvm_bins} ${canvm_models}/${model}.json=/data/model.json ${ARGN})
+endfunction()
+foreach(s O1 O2 O3)
+  canvm_add_episode("episode ${s} on vcan0 (CAN FD, SYNC): succeeds, log clean" ${s}
+                    ENV SCENARIO=${s})
+endforeach()
+canvm_add_episode("episode combined model, O1 with S1-occupied@1.0 (Table 2): succeeds, log clean"
+                  combined ENV SCENARIO=O1 DISTURB=S1-occupied@1.0)
+canvm_add_episode("episode O1 through two kvaser_pci cards (classic CAN, 1 Mbit/s)" O1 KVASER
+                  ENV SCENARIO=O1 BUS=classic CTRL_IF=can0 ARM_IF=can1)
+# Faults between the two processes (can_bridge vcan0 <-> vcan1, the bridge's clock starting at
+# the Start command 0x181; FeedbackFd is 0x302), each its own test.
+function(canvm_add_fault name)
+  canvm_add_episode("fault: ${name}" O1 ENV SCENARIO=O1 FAULT=1 ${ARGN})
+endfunction()
+canvm_add_fault("10 % random frame loss (under the watchdog: succeeds without reset)"
+                "BRIDGE=--seed 1 --rule drop:any:0.1" EXPECT_EMCY=any)
+canvm_add_fault("20 ms feedback blackout at 2 s"
+                "BRIDGE=--clock-from 0x181 --rule drop:0x302@2000+20" EXPECT_SUCCESS=any)
+canvm_add_fault("corrupted feedback CRCs for 100 ms"
+                "BRIDGE=--clock-from 0x181 --rule corrupt:0x302@2000+100" EXPECT_SUCCESS=any)
+canvm_add_fault("stale, replayed feedback alive counters for 100 ms"
+                "BRIDGE=--clock-from 0x181 --rule replay:0x302@2000+100" EXPECT_SUCCESS=any)
+canvm_add_fault("wrong feedback lengths for 100 ms"
+                "BRIDGE=--clock-from 0x181 --rule length:0x302@2000+100" EXPECT_SUCCESS=any)
+canvm_add_fault("a flood of an unknown id (0x010) every 0.2 ms"
+                "FLOOD=-I 010 -L 8 -D r -g 0.2" EXPECT_EMCY=any)
+canvm_add_fault("the controller's interface down for 50 ms at 3 s"
+                "BRIDGE=--seed 1" "UPDOWN=3 0.05" LOG_IF=vcan1 ARM_IF=vcan1 EXPECT_SUCCESS=any)

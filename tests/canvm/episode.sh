@@ -10,13 +10,15 @@
 #   DISTURB    armsim --disturb values, space-separated (e.g. "S1-occupied@1.0")
 #   BRIDGE     can_bridge arguments between CTRL_IF and ARM_IF (e.g. "--rule drop:any:0.1")
 #   FLOOD      cangen arguments run on ARM_IF during the episode (e.g. "-g 0 -I r -L r")
-#   UPDOWN     "T D": take ARM_IF down at T s after the start for D s
-#   FAULT      set: a fault test (below); EXPECT_SUCCESS 1 (default), 0, or any
+#   UPDOWN     "T D": take UPDOWN_IF (default CTRL_IF) down at T s after armsim starts, for D s
+#   LOG_IF     the interface candump logs (default CTRL_IF)
+#   FAULT      set: a fault test (below); EXPECT_SUCCESS 1 (default), 0 or any; EXPECT_EMCY 1
+#              (default) or any
 # Checks, clean episode: armsim exits 0 printing "success 1" last; the controller exits 0 on
 # SIGTERM; can-check of the log exits 0 and reports 0 E2E errors, 0 invalid frames, 0 missing
 # setpoints, and as many setpoints as SYNCs (one setpoint per SYNC).
 # Checks, fault test: no process dies of a signal or errs (armsim 0 or 1, controller 0, bridge
-# 0); the controller sent an EMCY frame (0x081, CiA 301) once the fault began; armsim's verdict
+# 0); the controller sent an EMCY frame (0x081, CiA 301) unless EXPECT_EMCY=any; armsim's verdict
 # is EXPECT_SUCCESS; can-check's report on the controller's side of the bus is kept in /out.
 set -u
 MODEL=${MODEL:-/data/model.json}
@@ -25,6 +27,9 @@ PACE=${PACE:-sync}
 CTRL_IF=${CTRL_IF:-vcan0}
 if [ -n "${BRIDGE:-}" ]; then ARM_IF=${ARM_IF:-vcan1}; else ARM_IF=${ARM_IF:-$CTRL_IF}; fi
 EXPECT_SUCCESS=${EXPECT_SUCCESS:-1}
+EXPECT_EMCY=${EXPECT_EMCY:-1}
+LOG_IF=${LOG_IF:-$CTRL_IF}
+UPDOWN_IF=${UPDOWN_IF:-$CTRL_IF}
 failures=0
 check() {
   if "$@"; then echo "ok: $what"; else echo "FAIL: $what"; failures=$((failures + 1)); fi
@@ -34,7 +39,7 @@ t0=$(cut -d' ' -f1 /proc/uptime)
 elapsed() { awk -v a="$t0" -v b="$(cut -d' ' -f1 /proc/uptime)" 'BEGIN { printf "%.2f", b - a }'; }
 
 # The controller's side of the bus is what the log judges: what it sent and what reached it.
-candump -L "$CTRL_IF" >bus.log &
+candump -L "$LOG_IF" >bus.log &
 dump=$!
 bridge=
 if [ -n "${BRIDGE:-}" ]; then
@@ -58,7 +63,7 @@ fi
 if [ -n "${UPDOWN:-}" ]; then
   updown_at=${UPDOWN%% *}
   updown_for=${UPDOWN##* }
-  (sleep "$updown_at"; ip link set "$ARM_IF" down; sleep "$updown_for"; ip link set "$ARM_IF" up) &
+  (sleep "$updown_at"; ip link set "$UPDOWN_IF" down; sleep "$updown_for"; ip link set "$UPDOWN_IF" up) &
 fi
 echo "episode: btdmp armsim $* (at $(elapsed) s)"
 btdmp armsim "$@" >armsim.txt 2>&1
@@ -100,7 +105,7 @@ else
   what="armsim ends with a verdict, not a crash (exit $arm_rc)" check [ "$arm_rc" = 0 -o "$arm_rc" = 1 ]
   [ -n "$bridge" ] && what="the bridge exits 0 (got $bridge_rc)" check [ "$bridge_rc" = 0 ]
   what="can-check ran to the end (exit $check_rc; signals are >= 128)" check [ "$check_rc" -lt 128 ]
-  what="the controller sent an EMCY frame (0x081)" check grep -q ' 081#' bus.log
+  [ "$EXPECT_EMCY" = 1 ] && what="the controller sent an EMCY frame (0x081)" check grep -q ' 081#' bus.log
   case $EXPECT_SUCCESS in
     1 | 0) what="armsim's verdict is 'success $EXPECT_SUCCESS' (got '$verdict')" \
              check [ "$verdict" = "success $EXPECT_SUCCESS" ] ;;
