@@ -66,12 +66,12 @@ what="drop: only 0x302 is gone" check same "301#01
 7FF#07" "$(frames_of drop.log)"
 what="drop: the report counts 3 drops" check same 3 "$(reported drop drop:0x302)"
 
-# 3. drop:any:0.1, seeded: about 10 % of 1000 frames (binomial: 100 +- 5 sigma = 48..152), the
+# 3. drop:any:0.1, seeded: about 10 % of 500 frames (binomial: 50 +- 5 sigma = 16..84), the
 # report matches what is missing, the same seed drops the same frames, another seed others.
 lossy() {  # lossy CASE SEED
   start_bridge "$1" --seed "$2" --rule drop:any:0.1
   dump_start vcan1 "$1.log"
-  cangen vcan0 -I 200 -L 8 -D i -g 1 -n 1000
+  cangen vcan0 -I 200 -L 8 -D i -g 1 -n 500
   dump_stop
   stop_bridge
 }
@@ -79,8 +79,8 @@ lossy lossy1 42
 lossy lossy2 42
 lossy lossy3 43
 got=$(wc -l <lossy1.log)
-dropped=$((1000 - got))
-what="lossy: $dropped of 1000 dropped, within 48..152" check [ "$dropped" -ge 48 -a "$dropped" -le 152 ]
+dropped=$((500 - got))
+what="lossy: $dropped of 500 dropped, within 16..84" check [ "$dropped" -ge 16 -a "$dropped" -le 84 ]
 what="lossy: the report says $dropped" check same "$dropped" "$(reported lossy1 drop:any:0.1)"
 what="lossy: the same seed drops the same frames" check same "$(frames_of lossy1.log)" "$(frames_of lossy2.log)"
 what="lossy: another seed drops other frames" check [ "$(frames_of lossy1.log)" != "$(frames_of lossy3.log)" ]

@@ -59,8 +59,9 @@ function(canvm_add_test name script)
   add_test(NAME "${test_name}" COMMAND ${command})
   # The ctest timeout stays above the VM's own, so the runner reports why it stopped.
   math(EXPR ctest_timeout "${arg_TIMEOUT} + 30")
+  # The runner's cache (base initramfs, uncompressed kernel) in the build tree, not in $HOME.
   set_tests_properties("${test_name}" PROPERTIES LABELS can TIMEOUT ${ctest_timeout}
-                       RESOURCE_LOCK canvm)
+                       RESOURCE_LOCK canvm ENVIRONMENT CANVM_CACHE=${CMAKE_BINARY_DIR}/canvm-cache)
   if(arg_FIXTURES)
     set_tests_properties("${test_name}" PROPERTIES FIXTURES_REQUIRED ${arg_FIXTURES})
   endif()
@@ -72,8 +73,8 @@ endfunction()
 # The runner itself: exit codes and failure reports.
 canvm_add_test("the runner returns the script's exit code" exit_code.sh TIMEOUT 60
                EXPECT_EXIT 7)
-canvm_add_test("the runner stops a hung VM at its timeout and says so" hang.sh TIMEOUT 20
-               EXPECT_EXIT 3 PASS_REGEX "canvm: the VM timed out after 20 s[^\n]*\ncanvm exit 3")
+canvm_add_test("the runner stops a hung VM at its timeout and says so" hang.sh TIMEOUT 10
+               EXPECT_EXIT 3 PASS_REGEX "canvm: the VM timed out after 10 s[^\n]*\ncanvm exit 3")
 # The kernel's CAN stack, with can-utils only.
 canvm_add_test("vcan0 carries CAN FD and classic frames byte for byte" vcan_roundtrip.sh)
 canvm_add_test("two kvaser_pci cards at 1 Mbit/s carry frames can0 -> can1" kvaser.sh KVASER)
