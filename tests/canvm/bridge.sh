@@ -7,13 +7,25 @@ failures=0
 check() {  # check WHAT COMMAND...: runs COMMAND, records a failure with WHAT
   if "$@"; then echo "ok: $what"; else echo "FAIL: $what"; failures=$((failures + 1)); fi
 }
+# Waits until IFACE has more CAN receivers (bound sockets, /proc/net/can/rcvlist_all) than
+# BEFORE: a fixed sleep is either slow or, on a loaded host, too short.
+receivers() { grep -c "^ *$1 " /proc/net/can/rcvlist_all; }
+wait_receiver() {  # wait_receiver IFACE BEFORE
+  n=0
+  while [ "$(receivers "$1")" -le "$2" ]; do
+    n=$((n + 1))
+    [ $n -le 400 ] || { echo "FAIL: nothing bound to $1 within 20 s"; return 1; }
+    sleep 0.05
+  done
+}
 bridge=
 start_bridge() {  # start_bridge CASE ARGS...
   case_name=$1
   shift
+  before=$(receivers vcan1)
   can_bridge vcan0 vcan1 "$@" >"bridge-$case_name.txt" 2>&1 &
   bridge=$!
-  sleep 0.3
+  wait_receiver vcan1 "$before"  # vcan1 is bound after vcan0
 }
 stop_bridge() {
   kill -TERM "$bridge"
@@ -23,9 +35,10 @@ stop_bridge() {
   what="$case_name: bridge exits 0 on SIGTERM" check [ "$bridge_rc" = 0 ]
 }
 dump_start() {  # dump_start IFACE FILE
+  before=$(receivers "$1")
   candump -L "$1" >"$2" &
   dump=$!
-  sleep 0.3
+  wait_receiver "$1" "$before"
 }
 dump_stop() { sleep 0.3; kill -INT "$dump"; wait "$dump" 2>/dev/null; }
 frames_of() { cut -d' ' -f3 "$1"; }  # the id#data column of a candump -L log

@@ -30,6 +30,17 @@ EXPECT_SUCCESS=${EXPECT_SUCCESS:-1}
 EXPECT_EMCY=${EXPECT_EMCY:-1}
 LOG_IF=${LOG_IF:-$CTRL_IF}
 UPDOWN_IF=${UPDOWN_IF:-$CTRL_IF}
+# Waits until IFACE has more CAN receivers (bound sockets, /proc/net/can/rcvlist_all) than
+# BEFORE: a fixed sleep is either slow or, on a loaded host, too short.
+receivers() { grep -c "^ *$1 " /proc/net/can/rcvlist_all; }
+wait_receiver() {  # wait_receiver IFACE BEFORE
+  n=0
+  while [ "$(receivers "$1")" -le "$2" ]; do
+    n=$((n + 1))
+    [ $n -le 400 ] || { echo "FAIL: nothing bound to $1 within 20 s"; return 1; }
+    sleep 0.05
+  done
+}
 failures=0
 check() {
   if "$@"; then echo "ok: $what"; else echo "FAIL: $what"; failures=$((failures + 1)); fi
@@ -39,18 +50,23 @@ t0=$(cut -d' ' -f1 /proc/uptime)
 elapsed() { awk -v a="$t0" -v b="$(cut -d' ' -f1 /proc/uptime)" 'BEGIN { printf "%.2f", b - a }'; }
 
 # The controller's side of the bus is what the log judges: what it sent and what reached it.
+before=$(receivers "$LOG_IF")
 candump -L "$LOG_IF" >bus.log &
 dump=$!
+wait_receiver "$LOG_IF" "$before"
 bridge=
 if [ -n "${BRIDGE:-}" ]; then
+  before=$(receivers "$ARM_IF")
   # shellcheck disable=SC2086  # BRIDGE is a list of arguments
   can_bridge "$CTRL_IF" "$ARM_IF" $BRIDGE >bridge.txt 2>&1 &
   bridge=$!
+  wait_receiver "$ARM_IF" "$before"
 fi
-sleep 0.3
+before=$(receivers "$CTRL_IF")
 btdmp-controller --can "$CTRL_IF" --model "$MODEL" --bus "$BUS" --pace "$PACE" >controller.txt 2>&1 &
 ctrl=$!
-sleep 0.5  # the controller is listening before the arm sends Start
+wait_receiver "$CTRL_IF" "$before"  # the controller listens before the arm sends Start
+sleep 0.2  # and has loaded its model
 
 set -- --can "$ARM_IF" --scenario "$SCENARIO" --model "$MODEL" --bus "$BUS"
 for d in ${DISTURB:-}; do set -- "$@" --disturb "$d"; done
