@@ -75,6 +75,10 @@ canvm_add_test("the runner returns the script's exit code" exit_code.sh TIMEOUT 
                EXPECT_EXIT 7)
 canvm_add_test("the runner stops a hung VM at its timeout and says so" hang.sh TIMEOUT 10
                EXPECT_EXIT 3 PASS_REGEX "canvm: the VM timed out after 10 s[^\n]*\ncanvm exit 3")
+canvm_add_test("the runner reports a guest kernel panic" panic.sh TIMEOUT 60
+               EXPECT_EXIT 3 PASS_REGEX "canvm: the guest kernel panicked[^\n]*\ncanvm exit 3")
+canvm_add_test("the runner fails a VM that stops without the exit marker" no_marker.sh TIMEOUT 60
+               EXPECT_EXIT 3 PASS_REGEX "without the script's exit marker[^\n]*\ncanvm exit 3")
 # The kernel's CAN stack, with can-utils only.
 canvm_add_test("vcan0 carries CAN FD and classic frames byte for byte" vcan_roundtrip.sh)
 canvm_add_test("two kvaser_pci cards at 1 Mbit/s carry frames can0 -> can1" kvaser.sh KVASER)
