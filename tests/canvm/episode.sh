@@ -87,6 +87,7 @@ arm_rc=$?
 echo "episode: armsim exited $arm_rc after $(elapsed) s"
 tail -n 20 armsim.txt
 [ -n "$flood" ] && kill -INT "$flood" 2>/dev/null
+sleep 0.1  # the setpoint answering armsim's last SYNC is on the bus
 kill -TERM "$ctrl"
 wait "$ctrl"
 ctrl_rc=$?
