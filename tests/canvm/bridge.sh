@@ -42,10 +42,11 @@ dump_start() {  # dump_start IFACE FILE
 }
 dump_stop() { sleep 0.3; kill -INT "$dump"; wait "$dump" 2>/dev/null; }
 frames_of() { cut -d' ' -f3 "$1"; }  # the id#data column of a candump -L log
-send_all() {  # send_all IFACE FRAME...
+send_all() {  # send_all IFACE FRAME...: in order, from one canplayer (a cansend each is slow)
   iface=$1
   shift
-  for f in "$@"; do cansend "$iface" "$f"; done
+  for f in "$@"; do echo "(0.000000) $iface $f"; done >send.log
+  canplayer -t -I send.log
 }
 same() { [ "$1" = "$2" ] || { printf 'want:\n%s\ngot:\n%s\n' "$1" "$2"; return 1; }; }
 reported() {  # reported CASE RULE: the "applied" count the bridge printed for RULE
