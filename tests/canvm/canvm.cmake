@@ -4,8 +4,10 @@
 #
 # Missing QEMU or kernel is a failing test, not a skip: a CI job that shows green without having
 # booted a single VM would hide that the CAN path is untested. Configure with
-# -DBTDMP_CAN_VM_TESTS=OFF to leave the tests out on purpose.
-option(BTDMP_CAN_VM_TESTS "Register the CAN tests that boot a Linux kernel under QEMU" ON)
+# -DBTDMP_CAN_VM_TESTS=OFF to leave the tests out on purpose; a runtime-only build (the quick
+# check of the embedded library) leaves them out by default.
+option(BTDMP_CAN_VM_TESTS "Register the CAN tests that boot a Linux kernel under QEMU"
+       ${BTDMP_BUILD_TOOLS})
 
 # The fault-injection bridge the VM tests run between vcan0 and vcan1 (a plain host build: the
 # host has <linux/can.h> even where its kernel has no CAN).
