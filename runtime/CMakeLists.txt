@@ -16,6 +16,7 @@ set(BTDMP_RUNTIME_SOURCES
   src/can_codec.cpp
   src/can_e2e.cpp
   src/can_node.cpp
+  src/slcan.cpp
 )
 file(GLOB_RECURSE btdmp_runtime_headers CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/include/btdmp/rt/*.hpp)
