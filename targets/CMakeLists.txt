@@ -23,3 +23,7 @@ if(BTDMP_BUILD_TESTS)
   # The reference scene ends with the root's Success (run_reference exits 1 otherwise).
   add_test(NAME "host-sim: the reference model's scripted scene ends in Success" COMMAND run_reference)
 endif()
+
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux" AND NOT CMAKE_CROSSCOMPILING)  # the SocketCAN controller
+  add_subdirectory(linux)
+endif()

@@ -45,6 +45,10 @@ foreach(variant f64 f32)
                              BTDMP_CAN_DBC="${PROJECT_SOURCE_DIR}/targets/can/btdmp.dbc")
 endforeach()
 
+if(TARGET btdmp_linux_test_deps)  # the Linux controller (targets/linux): SocketCAN, loop, options
+  btdmp_add_test_suite(linux_tests linux btdmp_linux_test_deps)
+endif()
+
 # The symbol gate on every runtime variant, and proof that it fails closed.
 add_test(NAME "runtime: objects reference no heap, exception or RTTI symbol"
          COMMAND ${BTDMP_SYMBOL_CHECK} ${CMAKE_NM} $<TARGET_FILE:btdmp_runtime_f64>
