@@ -31,14 +31,6 @@ struct SimArgs {
   std::string trace;
 };
 
-plant::Scenario sim_scenario(const std::string& name) {
-  const auto s = plant::parse_scenario(name);
-  if (!s || *s == plant::Scenario::Sweep) {
-    throw std::runtime_error("unknown scenario '" + name + "' (O1, O2, O3)");
-  }
-  return *s;
-}
-
 std::string join(const std::vector<std::string>& v, const char* sep) {
   std::string out;
   for (const std::string& s : v) out += (out.empty() ? "" : sep) + s;
@@ -119,7 +111,7 @@ nlohmann::json to_json(const std::vector<sim::TrialResult>& results,
 
 int run_sim(const SimArgs& a) {
   sim::TrialConfig config;
-  config.scenario = sim_scenario(a.scenario);
+  config.scenario = sim::parse_trial_scenario(a.scenario);
   for (const std::string& d : a.disturb)
     config.disturbances.push_back(sim::parse_disturbance_spec(d));
   if (a.trials < 1) throw std::runtime_error("--trials must be at least 1");

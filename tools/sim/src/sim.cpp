@@ -13,23 +13,6 @@
 namespace btdmp::sim {
 namespace {
 
-// A controller sized from the model it runs (rt::required_capacity), in caller-provided
-// storage: no compile-time maximum to zero per trial.
-struct HostController {
-  rt::ControllerCore core{};
-  std::vector<rt::NodeState> nodes;
-  rt::Trace<256> trace{};
-
-  rt::InitResult init(const rt::Model& model, const rt::Config& config) {
-    nodes.assign(model.node_count, rt::NodeState{});
-    rt::Capacity cap = rt::required_capacity(model);
-    cap.trace = 256;
-    const rt::Storage storage{nodes.data(), static_cast<std::uint32_t>(nodes.size()), &trace.log};
-    return rt::init(core, model, cap, config, storage);
-  }
-  rt::StepResult step(const rt::Inputs& in, rt::Outputs& out) { return rt::step(core, in, out); }
-};
-
 constexpr double kBallAtRest = 0.05;  // m/s, as ball_outcome judges it
 
 // Where each model feature comes from: a plant feature, or DROPPED.
@@ -154,37 +137,6 @@ void fill_inputs(const plant::Plant& p, const std::vector<FeatureSource>& map,
   }
 }
 
-plant::Command command_from(const rt::Outputs& out) {
-  plant::Command c;
-  c.pose.p = plant::Vec3(out.position[0], out.position[1], out.position[2]);
-  c.pose.q = plant::Quat(out.quaternion[0], out.quaternion[1], out.quaternion[2], out.quaternion[3])
-                 .normalized();
-  c.velocity.v = plant::Vec3(out.velocity[0], out.velocity[1], out.velocity[2]);
-  c.velocity.w =
-      plant::Vec3(out.angular_velocity[0], out.angular_velocity[1], out.angular_velocity[2]);
-  return c;
-}
-
-std::string fault_code(rt::Fault f) {
-  switch (f) {
-    case rt::Fault::None:
-      return "none";
-    case rt::Fault::InvalidInput:
-      return "invalid-input";
-    case rt::Fault::StaleInput:
-      return "stale-input";
-    case rt::Fault::ClockNotMonotonic:
-      return "clock-not-monotonic";
-    case rt::Fault::DmpStartFailed:
-      return "dmp-start-failed";
-    case rt::Fault::NoProgress:
-      return "no-progress";
-    case rt::Fault::External:
-      return "external";
-  }
-  return "unknown";
-}
-
 // Judges a trial whose tree returned Success: the duck, if in the scene, still rests in S1 (the
 // shovel may have knocked it out); the ball rests in the bin the final scene asks for: S2 while
 // the duck occupies S1, else S1.
@@ -196,12 +148,12 @@ std::string judge(const plant::Plant& p) {
 
 // Why the loop stopped, or nothing while the trial goes on. `success_since` is the time the root
 // status last became Success (negative while it is not).
-std::optional<std::string> stop_reason(const plant::Plant& p, const rt::Outputs& out,
+std::optional<std::string> stop_reason(const plant::Plant& p, const CycleReport& cycle,
                                        const TrialConfig& c, double& success_since) {
-  if (out.fault != rt::Fault::None) return "fault:" + fault_code(out.fault);
-  if (out.status == rt::Status::Failure) return "bt-failure";
+  if (!cycle.fault.empty()) return "fault:" + cycle.fault;
+  if (cycle.status == rt::Status::Failure) return "bt-failure";
   const double t = p.time();
-  if (out.status != rt::Status::Success) {
+  if (cycle.status != rt::Status::Success) {
     success_since = -1.0;
   } else if (success_since < 0.0) {
     success_since = t;
@@ -223,12 +175,10 @@ void record_error(const plant::Command& cmd, const plant::Plant& p, TrialResult&
   r.orientation_error.push_back(cmd.pose.q.angularDistance(actual.q));
 }
 
-void record_action(const rt::Outputs& out, std::uint16_t& last, const ModelNames& names,
+void record_action(std::uint16_t action, std::uint16_t& last, const ModelNames& names,
                    TrialResult& r) {
-  if (out.active_action != rt::kNoAction && out.active_action != last) {
-    r.actions.push_back(names.actions.at(out.active_action));
-  }
-  last = out.active_action;
+  if (action != rt::kNoAction && action != last) r.actions.push_back(names.actions.at(action));
+  last = action;
 }
 
 }  // namespace
@@ -261,6 +211,13 @@ ScheduledDisturbance parse_disturbance_spec(std::string_view spec) {
   return {*kind, seconds};
 }
 
+plant::Scenario parse_trial_scenario(std::string_view name) {
+  const auto s = plant::parse_scenario(name);
+  if (!s || *s == plant::Scenario::Sweep)
+    throw SimError("unknown scenario '" + std::string(name) + "' (O1, O2, O3)");
+  return *s;
+}
+
 void apply_profile(TrialConfig& config, plant::Profile profile) {
   const plant::ProfileSpec spec = plant::profile_spec(profile);
   config.profile = profile;
@@ -268,19 +225,16 @@ void apply_profile(TrialConfig& config, plant::Profile profile) {
   config.ball_jitter = spec.ball_jitter;
 }
 
-TrialResult run_trial(const rt::Model& model, const ModelNames& names, const TrialConfig& c) {
-  const std::vector<FeatureSource> map = map_features(names.features);
-  check_pose(model);
-  const plant::PlantConfig pc = plant_config(c);
-  Clock clock(pc.sensors);
-  rt::Config rc;
-  rc.watchdog_us = clock.watchdog();
-  if (!(c.end_hold >= 0.0 && c.end_hold * 1e6 <= double(rt::kMaxEndHoldUs))) {
-    throw SimError("end hold " + std::to_string(c.end_hold) + " s out of range [0, 10]");
-  }
-  rc.end_hold_us = static_cast<std::uint32_t>(micros(c.end_hold));
-  auto controller = std::make_unique<HostController>();
-  if (const rt::InitResult init = controller->init(model, rc); !init.ok()) {
+rt::InitResult HostController::init(const rt::Model& model, const rt::Config& config) {
+  nodes.assign(model.node_count, rt::NodeState{});
+  rt::Capacity cap = rt::required_capacity(model);
+  cap.trace = 256;
+  const rt::Storage storage{nodes.data(), static_cast<std::uint32_t>(nodes.size()), &trace.log};
+  return rt::init(core, model, cap, config, storage);
+}
+
+void init_controller(HostController& c, const rt::Model& model, const rt::Config& config) {
+  if (const rt::InitResult init = c.init(model, config); !init.ok()) {
     if (init.error == rt::InitError::BadModel) {
       throw SimError(std::string("the runtime rejects the model: ") +
                      rt::to_string(init.model.table) + " " + std::to_string(init.model.index) +
@@ -289,47 +243,143 @@ TrialResult run_trial(const rt::Model& model, const ModelNames& names, const Tri
     throw SimError(std::string("the runtime rejects the controller configuration: ") +
                    rt::to_string(init.error));
   }
-  plant::Plant p(pc);
-  for (const ScheduledDisturbance& d : c.disturbances) p.schedule(d.kind, d.at);
+}
 
+plant::Command command_from(const rt::Outputs& out) {
+  plant::Command c;
+  c.pose.p = plant::Vec3(out.position[0], out.position[1], out.position[2]);
+  c.pose.q = plant::Quat(out.quaternion[0], out.quaternion[1], out.quaternion[2], out.quaternion[3])
+                 .normalized();
+  c.velocity.v = plant::Vec3(out.velocity[0], out.velocity[1], out.velocity[2]);
+  c.velocity.w =
+      plant::Vec3(out.angular_velocity[0], out.angular_velocity[1], out.angular_velocity[2]);
+  return c;
+}
+
+std::string fault_code(rt::Fault f) {
+  switch (f) {
+    case rt::Fault::None:
+      return "none";
+    case rt::Fault::InvalidInput:
+      return "invalid-input";
+    case rt::Fault::StaleInput:
+      return "stale-input";
+    case rt::Fault::ClockNotMonotonic:
+      return "clock-not-monotonic";
+    case rt::Fault::DmpStartFailed:
+      return "dmp-start-failed";
+    case rt::Fault::NoProgress:
+      return "no-progress";
+    case rt::Fault::External:
+      return "external";
+  }
+  return "unknown";
+}
+
+struct SceneImpl {
+  SceneImpl(const ModelNames& n, const TrialConfig& config, std::vector<FeatureSource> m)
+      : names(n),
+        c(config),
+        map(std::move(m)),
+        pc(plant_config(config)),
+        clock(pc.sensors),
+        p(pc) {}
+  const ModelNames names;
+  const TrialConfig c;
+  const std::vector<FeatureSource> map;
+  const plant::PlantConfig pc;
+  Clock clock;
+  plant::Plant p;
+  rt::Config rc;
   TrialResult r;
-  r.seed = c.seed;
   DroppedDetector dropped;
-  dropped.update(p);
+  rt::Inputs in{};
   std::uint16_t last_action = rt::kNoAction;
   double success_since = -1.0;
-  rt::Inputs in{};
-  rt::Outputs out{};
-  for (;;) {
-    fill_inputs(p, map, dropped, clock, in);
-    controller->step(in, out);
-    if (c.on_cycle) c.on_cycle(rc, in, out);
-    const plant::Command cmd = command_from(out);
-    p.command(cmd);
-    p.step();
-    clock.after_step(p);
-    if (p.new_frame()) dropped.update(p);
-    // Tracking counts while a DMP plays: holding still at rest after the goal would dilute it.
-    if (out.active_action != rt::kNoAction) record_error(cmd, p, r);
-    record_action(out, last_action, names, r);
-    if (c.on_step) {
-      double values[rt::kMaxFeatures];
-      std::copy(in.features, in.features + map.size(), values);
-      const int action = out.active_action == rt::kNoAction ? -1 : out.active_action;
-      c.on_step({p.time(), cmd.pose, p.true_pose(), p.ball_position(), action, values});
-    }
-    if (const auto reason = stop_reason(p, out, c, success_since)) {
-      r.reason = *reason;
-      break;
-    }
+};
+
+TrialScene::TrialScene(const rt::Model& model, const ModelNames& names, const TrialConfig& c) {
+  std::vector<FeatureSource> map = map_features(names.features);
+  check_pose(model);
+  impl_ = std::make_unique<SceneImpl>(names, c, std::move(map));
+  SceneImpl& s = *impl_;
+  s.rc.watchdog_us = s.clock.watchdog();
+  if (!(c.end_hold >= 0.0 && c.end_hold * 1e6 <= double(rt::kMaxEndHoldUs))) {
+    throw SimError("end hold " + std::to_string(c.end_hold) + " s out of range [0, 10]");
   }
-  r.duration = p.time();
+  s.rc.end_hold_us = static_cast<std::uint32_t>(micros(c.end_hold));
+  for (const ScheduledDisturbance& d : c.disturbances) s.p.schedule(d.kind, d.at);
+  s.r.seed = c.seed;
+  s.dropped.update(s.p);
+}
+
+TrialScene::~TrialScene() = default;
+
+const rt::Config& TrialScene::controller_config() const {
+  return impl_->rc;
+}
+
+const plant::Plant& TrialScene::plant() const {
+  return impl_->p;
+}
+
+const rt::Inputs& TrialScene::sample() {
+  SceneImpl& s = *impl_;
+  fill_inputs(s.p, s.map, s.dropped, s.clock, s.in);
+  return s.in;
+}
+
+std::optional<std::string> TrialScene::advance(const CycleReport& cycle, int steps) {
+  SceneImpl& s = *impl_;
+  s.p.command(cycle.command);
+  for (int i = 0; i < steps; ++i) {
+    s.p.step();
+    s.clock.after_step(s.p);
+    if (s.p.new_frame()) s.dropped.update(s.p);
+  }
+  // Tracking counts while a DMP plays: holding still at rest after the goal would dilute it.
+  if (cycle.active_action != rt::kNoAction) record_error(cycle.command, s.p, s.r);
+  record_action(cycle.active_action, s.last_action, s.names, s.r);
+  if (s.c.on_step) {
+    double values[rt::kMaxFeatures];
+    std::copy(s.in.features, s.in.features + s.map.size(), values);
+    const int action = cycle.active_action == rt::kNoAction ? -1 : cycle.active_action;
+    s.c.on_step(
+        {s.p.time(), cycle.command.pose, s.p.true_pose(), s.p.ball_position(), action, values});
+  }
+  return stop_reason(s.p, cycle, s.c, s.success_since);
+}
+
+TrialResult TrialScene::finish(const std::string& reason) {
+  SceneImpl& s = *impl_;
+  TrialResult r = s.r;
+  r.reason = reason;
+  r.duration = s.p.time();
   r.success = r.reason.empty();
-  if (!r.success && p.contacts().shovel_hit_obstacle &&
+  if (!r.success && s.p.contacts().shovel_hit_obstacle &&
       r.reason.find("obstacle") == std::string::npos) {
     r.reason += "; shovel hit the obstacle";
   }
   return r;
+}
+
+TrialResult run_trial(const rt::Model& model, const ModelNames& names, const TrialConfig& c) {
+  TrialScene scene(model, names, c);
+  const rt::Config& rc = scene.controller_config();
+  auto controller = std::make_unique<HostController>();
+  init_controller(*controller, model, rc);
+  rt::Outputs out{};
+  CycleReport cycle;
+  for (;;) {
+    const rt::Inputs& in = scene.sample();
+    controller->step(in, out);
+    if (c.on_cycle) c.on_cycle(rc, in, out);
+    cycle.command = command_from(out);
+    cycle.status = out.status;
+    cycle.fault = out.fault == rt::Fault::None ? std::string() : fault_code(out.fault);
+    cycle.active_action = out.active_action;
+    if (const auto reason = scene.advance(cycle)) return scene.finish(*reason);
+  }
 }
 
 ErrorStats error_stats(std::vector<double> v) {

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -98,6 +99,9 @@ struct TrialConfig {
   std::function<void(const rt::Config&, const rt::Inputs&, const rt::Outputs&)> on_cycle;
 };
 
+// "O1", "O2", "O3"; throws SimError "unknown scenario 'X' (O1, O2, O3)".
+plant::Scenario parse_trial_scenario(std::string_view name);
+
 // Sets the profile, and flip_prob and ball_jitter to the profile's (ideal: the defaults above).
 void apply_profile(TrialConfig& config, plant::Profile profile);
 
@@ -116,6 +120,64 @@ struct TrialResult {
 // Runs one trial. Throws SimError when a model feature is neither a plant feature nor DROPPED,
 // the model does not command a 3-D position with orientation, or the runtime rejects it.
 TrialResult run_trial(const rt::Model& model, const ModelNames& names, const TrialConfig& config);
+
+// ---- The pieces of a trial, shared by run_trial and by `btdmp armsim` (the plant behind CAN) --
+
+// A controller sized from the model it runs (rt::required_capacity), in caller-provided
+// storage: no compile-time maximum to zero per trial.
+struct HostController {
+  rt::ControllerCore core{};
+  std::vector<rt::NodeState> nodes;
+  rt::Trace<256> trace{};
+
+  rt::InitResult init(const rt::Model& model, const rt::Config& config);
+  rt::StepResult step(const rt::Inputs& in, rt::Outputs& out) { return rt::step(core, in, out); }
+};
+// Initialises `c`; throws SimError naming what the runtime rejects.
+void init_controller(HostController& c, const rt::Model& model, const rt::Config& config);
+
+// The plant command an output asks for: pose, and its velocities as feed-forward.
+plant::Command command_from(const rt::Outputs& out);
+// "stale-input", ... as trial reasons carry them after "fault:".
+std::string fault_code(rt::Fault f);
+
+// What the end rules read of the controller after a cycle.
+struct CycleReport {
+  plant::Command command;  // applied to the plant for the cycle
+  rt::Status status = rt::Status::Idle;
+  std::string fault;  // empty = none; else its code ("stale-input", ...)
+  std::uint16_t active_action = rt::kNoAction;
+};
+
+struct SceneImpl;
+
+// The scene of one trial, stepped by whoever runs the controller: the plant with its disturbance
+// schedule, the model's features mapped by name onto plant features (and DROPPED), the camera's
+// clock, the end rules and the success judge. run_trial drives it with an in-process controller,
+// `btdmp armsim` with the frames of a controller on CAN.
+class TrialScene {
+ public:
+  // Throws SimError like run_trial.
+  TrialScene(const rt::Model& model, const ModelNames& names, const TrialConfig& config);
+  ~TrialScene();
+  TrialScene(const TrialScene&) = delete;
+  TrialScene& operator=(const TrialScene&) = delete;
+
+  // The controller configuration of the trial: 1 kHz, the camera's watchdog, the end hold.
+  const rt::Config& controller_config() const;
+  // The controller's inputs now: the arm's encoders, the model's features, the plant clock and
+  // the camera's stamp.
+  const rt::Inputs& sample();
+  // Commands the plant, steps it `steps` times (1 ms each), records the cycle; returns why the
+  // trial ends, or nothing while it goes on.
+  std::optional<std::string> advance(const CycleReport& cycle, int steps = 1);
+  // The result of a trial that ended for `reason` (empty = judged a success).
+  TrialResult finish(const std::string& reason);
+  const plant::Plant& plant() const;
+
+ private:
+  std::unique_ptr<SceneImpl> impl_;
+};
 
 struct ErrorStats {
   double median = 0.0;
