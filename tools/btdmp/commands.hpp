@@ -18,5 +18,7 @@ void add_bt_commands(CLI::App& app, Result& result);
 void add_sim_commands(CLI::App& app, Result& result);  // cmd_sim.cpp: sim
 // cmd_experiments.cpp: experiments (the paper's Tables 1 and 2 and the recovery, simulated)
 void add_experiments_commands(CLI::App& app, Result& result);
+// cmd_armsim.cpp: armsim, can-check, replay (the arm on CAN and the checks on a candump log)
+void add_armsim_commands(CLI::App& app, Result& result);
 
 }  // namespace btdmp::cli

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   btdmp::cli::add_bt_commands(app, result);
   btdmp::cli::add_sim_commands(app, result);
   btdmp::cli::add_experiments_commands(app, result);
+  btdmp::cli::add_armsim_commands(app, result);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

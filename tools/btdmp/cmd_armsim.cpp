@@ -1,0 +1,144 @@
+// btdmp armsim: the ODE arm of one trial behind the CAN protocol (tools/armsim, docs/can.md).
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "btdmp/armsim/arm.hpp"
+#include "btdmp/armsim/candump.hpp"
+#include "btdmp/armsim/loopback.hpp"
+#include "btdmp/learn/model.hpp"
+#include "commands.hpp"
+
+namespace btdmp::cli {
+namespace {
+
+namespace can = rt::can;
+
+struct ArmsimArgs {
+  std::string can_iface;
+  std::string slcan;
+  bool loopback = false;
+  std::string scenario;
+  std::string model;
+  std::string bus = "fd";
+  std::vector<std::string> disturb;
+  std::uint64_t seed = 1;
+  std::string profile = "ideal";
+  std::uint32_t period_us = 0;  // 0 = the bus's: 1000 on FD, 2000 on classic
+  double time_limit = 30.0;
+  std::string log;
+  bool reset_faults = false;
+  int setpoint_timeout_ms = 2000;
+  int startup_timeout_ms = 30000;
+};
+
+std::unique_ptr<armsim::Transport> open_transport(const ArmsimArgs& a, const sim::SimModel& m,
+                                                  const sim::TrialScene& probe, can::Link link) {
+  const int chosen =
+      (a.can_iface.empty() ? 0 : 1) + (a.slcan.empty() ? 0 : 1) + (a.loopback ? 1 : 0);
+  if (chosen != 1)
+    throw sim::SimError("give exactly one of --can IFACE, --slcan SOCKET, --loopback");
+  if (a.loopback) {
+    armsim::LoopbackConfig lc;
+    lc.controller = probe.controller_config();
+    lc.controller.period_us = a.period_us;
+    lc.node.link = link;
+    return std::make_unique<armsim::Loopback>(m.model(), lc);
+  }
+  if (!a.slcan.empty()) return armsim::open_slcan(a.slcan);
+  return armsim::open_socketcan(a.can_iface, link);
+}
+
+int run_armsim(ArmsimArgs a) {
+  sim::TrialConfig config;
+  config.scenario = sim::parse_trial_scenario(a.scenario);
+  for (const std::string& d : a.disturb)
+    config.disturbances.push_back(sim::parse_disturbance_spec(d));
+  sim::apply_profile(config, *plant::parse_profile(a.profile));
+  if (!(a.time_limit > 0.0)) throw sim::SimError("--time-limit must be positive");
+  config.time_limit = a.time_limit;
+  config.seed = a.seed;
+  const can::Link link{a.bus == "fd" ? can::Bus::Fd : can::Bus::Classic, 1, 2};
+  if (a.period_us == 0) a.period_us = link.bus == can::Bus::Fd ? 1000 : 2000;
+  const sim::SimModel model(learn::load_model(a.model));
+  const sim::TrialScene probe(model.model(), model.names(), config);  // checks the model
+  std::unique_ptr<armsim::Transport> bus = open_transport(a, model, probe, link);
+
+  armsim::ArmConfig ac;
+  ac.link = link;
+  ac.period_us = a.period_us;
+  ac.model_hash = model.model().hash;
+  ac.reset_faults = a.reset_faults;
+  ac.setpoint_timeout_ms = a.setpoint_timeout_ms;
+  ac.startup_timeout_ms = a.startup_timeout_ms;
+  std::ofstream log;
+  if (!a.log.empty()) {
+    log.open(a.log);
+    if (!log) throw sim::SimError("cannot write '" + a.log + "'");
+    const std::string iface = bus->name();
+    ac.on_frame = [&log, iface](const can::Frame& f, armsim::Direction, std::uint64_t t) {
+      log << armsim::format_log_line(f, t, iface) << '\n';
+    };
+  }
+  const armsim::ArmResult r = armsim::run_arm(*bus, model.model(), model.names(), config, ac);
+  std::printf("seed %llu %s %.2f s%s%s\n", static_cast<unsigned long long>(r.trial.seed),
+              r.trial.success ? "success" : "FAILURE", r.trial.duration,
+              r.trial.success ? "" : "  ", r.trial.reason.c_str());
+  std::string actions;
+  for (const std::string& s : r.trial.actions) actions += (actions.empty() ? "" : " ") + s;
+  std::printf("actions: %s\n", actions.c_str());
+  std::printf("cycles %u\nsetpoints %u\nmissing_setpoints %u\ne2e_errors %u\nemcy %u\n", r.cycles,
+              r.setpoints, r.missing_setpoints, r.e2e_errors, r.emcy);
+  std::printf("success %d\n", r.trial.success ? 1 : 0);
+  return r.trial.success ? 0 : 1;
+}
+
+}  // namespace
+
+void add_armsim_commands(CLI::App& app, Result& result) {
+  auto a = std::make_shared<ArmsimArgs>();
+  CLI::App* c = app.add_subcommand(
+      "armsim", "The simulated arm on CAN: one trial of the ODE plant behind the protocol");
+  c->add_option("--can", a->can_iface, "SocketCAN interface (e.g. vcan0)");
+  c->add_option("--slcan", a->slcan, "Unix stream socket speaking SLCAN (QEMU serial chardev)");
+  c->add_flag("--loopback", a->loopback, "run the controller node in this process");
+  c->add_option("--scenario", a->scenario, "starting scene: O1, O2 or O3");
+  c->add_option("--model", a->model, "model.json (the controller's; its hash goes with Start)");
+  c->add_option("--bus", a->bus, "fd or classic")
+      ->check(CLI::IsMember({"fd", "classic"}))
+      ->capture_default_str();
+  c->add_option("--disturb", a->disturb,
+                "KIND@SECONDS (repeatable): S1-occupied, S1-free, OBS, OBS-free, ball-drop");
+  c->add_option("--seed", a->seed, "trial seed")->capture_default_str();
+  c->add_option("--profile", a->profile, "sensors: ideal or realistic")
+      ->check(CLI::IsMember({"ideal", "realistic"}))
+      ->capture_default_str();
+  c->add_option("--period-us", a->period_us,
+                "bus cycle in us, a multiple of 1000 (default 1000 on fd, 2000 on classic)");
+  c->add_option("--time-limit", a->time_limit, "simulated seconds")->capture_default_str();
+  c->add_option("--log", a->log, "write every frame sent and received, candump -l format");
+  c->add_flag("--reset-faults", a->reset_faults,
+              "send ResetFault 50 cycles after a reported fault instead of ending the trial");
+  c->add_option("--setpoint-timeout-ms", a->setpoint_timeout_ms,
+                "wall time to wait for each setpoint")
+      ->capture_default_str();
+  c->add_option("--startup-timeout-ms", a->startup_timeout_ms,
+                "wall time to wait for the controller's first status")
+      ->capture_default_str();
+  c->callback([a, &result] {
+    try {
+      result.exit_code = run_armsim(*a);
+    } catch (const armsim::TransportError& e) {
+      std::cerr << "btdmp: error: " << e.what() << "\n";
+      result.exit_code = 1;
+    } catch (const std::exception& e) {  // bad input: model, scenario, options, Start refused
+      std::cerr << "btdmp: error: " << e.what() << "\n";
+      result.exit_code = 2;
+    }
+  });
+}
+
+}  // namespace btdmp::cli
