@@ -76,6 +76,8 @@ if(BTDMP_BUILD_TOOLS)
   include(${CMAKE_CURRENT_SOURCE_DIR}/codegen/codegen.cmake)  # generated test tables, float and Cortex-M4F builds, package test
   btdmp_add_test_suite(plant_tests plant btdmp_plant)
   btdmp_add_test_suite(sim_tests sim btdmp_sim)
+  btdmp_add_test_suite(armsim_tests armsim btdmp_armsim)  # the arm on CAN over the loopback
+  target_compile_definitions(armsim_tests PRIVATE BTDMP_DEMOS_DIR="${PROJECT_SOURCE_DIR}/tools/demos")
   target_compile_definitions(sim_tests PRIVATE BTDMP_DEMOS_DIR="${PROJECT_SOURCE_DIR}/tools/demos")
   # btdmp sim's input errors: exactly one line naming the problem, then exit code 1.
   function(btdmp_add_sim_error_test what message)
