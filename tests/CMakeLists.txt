@@ -41,6 +41,7 @@ foreach(variant f64 f32)
     set(prefix "can(float)")
   endif()
   btdmp_add_test_suite(${suite} can btdmp::runtime_${variant} PREFIX ${prefix})
+  target_include_directories(${suite} PRIVATE ${PROJECT_SOURCE_DIR}/targets/can)  # dbc.hpp
   target_compile_definitions(${suite} PRIVATE
                              BTDMP_CAN_DBC="${PROJECT_SOURCE_DIR}/targets/can/btdmp.dbc")
 endforeach()
@@ -76,8 +77,7 @@ if(BTDMP_BUILD_TOOLS)
   include(${CMAKE_CURRENT_SOURCE_DIR}/codegen/codegen.cmake)  # generated test tables, float and Cortex-M4F builds, package test
   btdmp_add_test_suite(plant_tests plant btdmp_plant)
   btdmp_add_test_suite(sim_tests sim btdmp_sim)
-  btdmp_add_test_suite(armsim_tests armsim btdmp_armsim)  # the arm on CAN over the loopback
-  target_compile_definitions(armsim_tests PRIVATE BTDMP_DEMOS_DIR="${PROJECT_SOURCE_DIR}/tools/demos")
+  include(${CMAKE_CURRENT_SOURCE_DIR}/armsim/armsim.cmake)  # btdmp armsim, can-check, replay
   target_compile_definitions(sim_tests PRIVATE BTDMP_DEMOS_DIR="${PROJECT_SOURCE_DIR}/tools/demos")
   # btdmp sim's input errors: exactly one line naming the problem, then exit code 1.
   function(btdmp_add_sim_error_test what message)

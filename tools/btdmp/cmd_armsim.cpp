@@ -8,6 +8,7 @@
 
 #include "btdmp/armsim/arm.hpp"
 #include "btdmp/armsim/candump.hpp"
+#include "btdmp/armsim/check.hpp"
 #include "btdmp/armsim/loopback.hpp"
 #include "btdmp/learn/model.hpp"
 #include "commands.hpp"
@@ -96,6 +97,86 @@ int run_armsim(ArmsimArgs a) {
   return r.trial.success ? 0 : 1;
 }
 
+can::Link link_of(const std::string& bus) {
+  return can::Link{bus == "fd" ? can::Bus::Fd : can::Bus::Classic, 1, 2};
+}
+
+struct LogArgs {
+  std::string log;
+  std::string bus = "fd";
+  std::string model;
+  std::uint32_t period_us = 0;
+  std::uint32_t watchdog_us = rt::Config{}.watchdog_us;
+  std::uint32_t end_hold_us = 100'000;
+};
+
+int run_can_check(const LogArgs& a) {
+  const std::vector<armsim::LogFrame> log = armsim::read_log_file(a.log);
+  const armsim::CheckReport r = armsim::check_log(log, link_of(a.bus), armsim::protocol_dbc());
+  for (const std::string& p : r.problems) std::cerr << "can-check: " << p << "\n";
+  if (!r.started) std::cerr << "can-check: no Start command in the log\n";
+  std::printf("frames %u\ne2e_errors %u\ninvalid_frames %u\nextra_setpoints %u\n", r.frames,
+              r.e2e_errors, r.invalid_frames, r.extra_setpoints);
+  std::printf("sync %u\nsetpoints %u\nmissing_setpoints %u\n", r.sync, r.setpoints,
+              r.missing_setpoints);
+  return r.ok() ? 0 : 1;
+}
+
+int run_replay(const LogArgs& a) {
+  const std::vector<armsim::LogFrame> log = armsim::read_log_file(a.log);
+  const sim::SimModel model(learn::load_model(a.model));
+  rt::Config config;
+  const can::Link link = link_of(a.bus);
+  config.period_us = a.period_us != 0 ? a.period_us : link.bus == can::Bus::Fd ? 1000 : 2000;
+  config.watchdog_us = a.watchdog_us;
+  config.end_hold_us = a.end_hold_us;
+  can::NodeConfig node;
+  node.link = link;
+  const armsim::ReplayReport r = armsim::replay_log(log, model.model(), config, node);
+  if (r.first_mismatch >= 0)
+    std::cerr << "replay: setpoint frame " << r.first_mismatch << " is the first that differs\n";
+  std::printf("logged_setpoint_frames %u\nreplayed_setpoints %u\nmismatches %u\n", r.logged_frames,
+              r.replayed_setpoints, r.mismatches);
+  return r.mismatches == 0 && r.replayed_setpoints > 0 ? 0 : 1;
+}
+
+// Exit 2 on bad input (unreadable or malformed log, bad model), as armsim.
+template <typename F>
+void guarded(Result& result, F&& f) {
+  try {
+    result.exit_code = f();
+  } catch (const std::exception& e) {
+    std::cerr << "btdmp: error: " << e.what() << "\n";
+    result.exit_code = 2;
+  }
+}
+
+void add_log_commands(CLI::App& app, Result& result) {
+  auto a = std::make_shared<LogArgs>();
+  CLI::App* c = app.add_subcommand(
+      "can-check", "Check a candump -l log: codec, DBC, E2E per role, one setpoint per SYNC");
+  c->add_option("LOG", a->log, "candump -l log")->required();
+  c->add_option("--bus", a->bus, "fd or classic")
+      ->check(CLI::IsMember({"fd", "classic"}))
+      ->capture_default_str();
+  c->callback([a, &result] { guarded(result, [&] { return run_can_check(*a); }); });
+
+  auto b = std::make_shared<LogArgs>();
+  CLI::App* r = app.add_subcommand(
+      "replay", "Re-run a fresh controller on a candump log; compare its setpoints bit for bit");
+  r->add_option("LOG", b->log, "candump -l log")->required();
+  r->add_option("--model", b->model, "model.json the controller ran")->required();
+  r->add_option("--bus", b->bus, "fd or classic")
+      ->check(CLI::IsMember({"fd", "classic"}))
+      ->capture_default_str();
+  r->add_option("--period-us", b->period_us, "control period (default 1000 fd, 2000 classic)");
+  r->add_option("--watchdog-us", b->watchdog_us, "the controller's watchdog")
+      ->capture_default_str();
+  r->add_option("--end-hold-us", b->end_hold_us, "the controller's end hold")
+      ->capture_default_str();
+  r->callback([b, &result] { guarded(result, [&] { return run_replay(*b); }); });
+}
+
 }  // namespace
 
 void add_armsim_commands(CLI::App& app, Result& result) {
@@ -128,6 +209,7 @@ void add_armsim_commands(CLI::App& app, Result& result) {
   c->add_option("--startup-timeout-ms", a->startup_timeout_ms,
                 "wall time to wait for the controller's first status")
       ->capture_default_str();
+  add_log_commands(app, result);
   c->callback([a, &result] {
     try {
       result.exit_code = run_armsim(*a);

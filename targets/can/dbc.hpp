@@ -1,11 +1,12 @@
-// A small DBC reader for the tests: BO_ and SG_ lines (Intel byte order only, which is all the
-// protocol uses), the VFrameFormat and E2EDataID message attributes. Independent of the codec so
-// that the tests can check one against the other.
+// A small DBC reader: BO_ and SG_ lines (Intel byte order only, which is all the protocol uses),
+// the VFrameFormat and E2EDataID message attributes. Independent of the codec so that tests/can
+// can check one against the other; `btdmp can-check` checks logged frames against it.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <istream>
 #include <map>
 #include <regex>
 #include <stdexcept>
@@ -57,9 +58,8 @@ struct Database {
   }
 };
 
-inline Database parse(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open DBC " + path);
+// `path` names the text in errors.
+inline Database parse(std::istream& in, const std::string& path) {
   static const std::regex bo(R"re(^BO_\s+(\d+)\s+(\w+)\s*:\s*(\d+)\s+(\w+)\s*$)re");
   static const std::regex sg(
       R"re(^\s+SG_\s+(\w+)\s*:\s*(\d+)\|(\d+)@([01])([+-])\s*\(([^,]+),([^)]+)\)\s*)re"
@@ -108,6 +108,12 @@ inline Database parse(const std::string& path) {
     }
   }
   return db;
+}
+
+inline Database parse(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open DBC " + path);
+  return parse(in, path);
 }
 
 // Intel (little-endian) bit field, start = least significant bit.

@@ -1,0 +1,52 @@
+// Checks on a candump log of the protocol (docs/can.md, "btdmp can-check" and "btdmp replay").
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "btdmp/armsim/candump.hpp"
+#include "btdmp/rt/can.hpp"
+#include "btdmp/rt/can_node.hpp"
+#include "btdmp/rt/controller.hpp"
+#include "dbc.hpp"
+
+namespace btdmp::armsim {
+
+// The DBC the build embeds (targets/can/btdmp.dbc), parsed.
+const dbc::Database& protocol_dbc();
+
+struct CheckReport {
+  std::uint32_t frames = 0;
+  std::uint32_t e2e_errors = 0;         // frames a role's fresh Receiver did not take as Ok
+  std::uint32_t invalid_frames = 0;     // unknown id, other bus's layout, DBC or codec mismatch
+  std::uint32_t sync = 0;               // SYNCs after the first Start command
+  std::uint32_t setpoints = 0;          // complete setpoints after it
+  std::uint32_t missing_setpoints = 0;  // SYNC periods without a setpoint
+  std::uint32_t extra_setpoints = 0;    // setpoints beyond one in a SYNC period
+  bool started = false;                 // a Start command was seen
+  std::vector<std::string> problems;    // the first few findings, "line N: ..."
+  bool ok() const {
+    return started && sync > 0 && e2e_errors == 0 && invalid_frames == 0 &&
+           missing_setpoints == 0 && extra_setpoints == 0;
+  }
+};
+
+CheckReport check_log(const std::vector<LogFrame>& log, const rt::can::Link& link,
+                      const dbc::Database& db);
+
+struct ReplayReport {
+  std::uint32_t replayed_setpoints = 0;  // setpoint messages the fresh node produced
+  std::uint32_t logged_frames = 0;       // setpoint frames in the log
+  std::uint32_t mismatches = 0;          // setpoint frames that differ, are missing or extra
+  std::int64_t first_mismatch = -1;      // index of the first differing setpoint frame
+};
+
+// Feeds the frames the controller received (SYNC, feedback, features, commands, the arm's
+// heartbeat and EMCY), in log order with the log's stamps as its clock, to a fresh controller and
+// can_node (SYNC pacing), and compares the setpoint frames it sends with the log's, bit for bit.
+// Throws sim::SimError when the runtime or the node rejects the model or configuration.
+ReplayReport replay_log(const std::vector<LogFrame>& log, const rt::Model& model,
+                        const rt::Config& config, const rt::can::NodeConfig& node);
+
+}  // namespace btdmp::armsim

@@ -1,0 +1,213 @@
+// btdmp can-check: every frame of a log against the codec and the DBC, E2E per role, and the
+// setpoint period under SYNC pacing (check.hpp, docs/can.md "btdmp can-check").
+#include <cmath>
+#include <sstream>
+
+#include "btdmp/armsim/check.hpp"
+#include "btdmp/armsim/dbc_text.hpp"
+
+namespace btdmp::armsim {
+namespace can = rt::can;
+namespace {
+
+constexpr std::size_t kMaxProblems = 20;
+
+// The parts the link's bus carries: its own layouts of the cyclic messages and the frames that
+// are the same on both buses.
+std::uint32_t bus_parts(const can::Link& link) {
+  return can::setpoint_parts(link) | can::feedback_parts(link) | can::features_parts(link) |
+         can::status_parts(link) | can::part_bit(can::Part::Sync) |
+         can::part_bit(can::Part::EmcyController) | can::part_bit(can::Part::EmcyArm) |
+         can::part_bit(can::Part::HeartbeatController) | can::part_bit(can::Part::HeartbeatArm) |
+         can::part_bit(can::Part::Command);
+}
+
+// Frames the controller sends; the arm (or a master) sends the rest.
+bool from_controller(can::Part p) {
+  const can::Link any{};
+  return (can::setpoint_parts(any) | can::setpoint_parts(can::Link{can::Bus::Classic, 1, 2}) |
+          can::status_parts(any) | can::part_bit(can::Part::EmcyController) |
+          can::part_bit(can::Part::HeartbeatController)) &
+         can::part_bit(p);
+}
+
+// The project's decoder for the part: Ok when the frame carries a valid message.
+can::CodecError decode(const can::Link& link, can::Part p, const can::Frame& f) {
+  switch (p) {
+    case can::Part::Sync: {
+      std::uint8_t c = 0;
+      return can::decode_sync(f, c);
+    }
+    case can::Part::EmcyController:
+    case can::Part::EmcyArm: {
+      can::EmcyMsg m{};
+      return can::decode_emcy(link, f, m);
+    }
+    case can::Part::HeartbeatController:
+    case can::Part::HeartbeatArm: {
+      can::NmtState s{};
+      return can::decode_heartbeat(link, f, s);
+    }
+    case can::Part::Command: {
+      can::CommandMsg m{};
+      return can::decode_command(link, f, m);
+    }
+    default:
+      break;
+  }
+  const std::uint32_t bit = can::part_bit(p);
+  if (can::setpoint_parts(link) & bit) {
+    can::SetpointMsg m{};
+    return can::decode_setpoint(link, f, m);
+  }
+  if (can::feedback_parts(link) & bit) {
+    can::FeedbackMsg m{};
+    return can::decode_feedback(link, f, m);
+  }
+  if (can::features_parts(link) & bit) {
+    can::FeaturesMsg m{};
+    return can::decode_features(link, f, m);
+  }
+  can::StatusMsg m{};
+  return can::decode_status(link, f, m);
+}
+
+// What the DBC says of the frame: empty when it matches (length, format, every signal in range).
+std::string dbc_mismatch(const dbc::Database& db, const can::Frame& f) {
+  const auto it = db.messages.find(f.id);
+  if (it == db.messages.end()) return "id not in the DBC";
+  const dbc::Message& m = it->second;
+  if (m.len != f.len)
+    return m.name + ": length " + std::to_string(f.len) + ", DBC " + std::to_string(m.len);
+  if (m.fd != ((f.flags & can::kFlagFd) != 0)) return m.name + ": classic/FD format differs";
+  for (const dbc::Signal& s : m.signals) {
+    if (s.start + s.length > 8 * f.len) return m.name + "." + s.name + " beyond the payload";
+    if (s.min >= s.max) continue;  // no range given
+    const double v = dbc::physical(f.data, s);
+    const double slack = 1e-9 * std::max(1.0, std::abs(s.max - s.min));
+    if (v < s.min - slack || v > s.max + slack)
+      return m.name + "." + s.name + " = " + std::to_string(v) + " outside its DBC range";
+  }
+  return {};
+}
+
+class Checker {
+ public:
+  Checker(const can::Link& link, const dbc::Database& db) : link_(link), db_(db) {
+    can::receiver_init(controller_rx_, link, can::Role::Controller, 1);
+    can::receiver_init(arm_rx_, link, can::Role::Arm, 1);
+    can::assembler_init(setpoint_, can::setpoint_parts(link));
+  }
+  void frame(const LogFrame& lf, std::size_t line);
+  CheckReport finish() {
+    close_period();
+    return r_;
+  }
+
+ private:
+  void problem(std::size_t line, const std::string& what) {
+    if (r_.problems.size() < kMaxProblems)
+      r_.problems.push_back("frame " + std::to_string(line) + ": " + what);
+  }
+  void close_period() {
+    if (!in_period_) return;
+    if (period_setpoints_ == 0) ++r_.missing_setpoints;
+    if (period_setpoints_ > 1) r_.extra_setpoints += period_setpoints_ - 1;
+  }
+  bool valid(const LogFrame& lf, can::Part part, std::size_t line);
+  void e2e(const can::Frame& f, can::Part part, std::size_t line);
+  void period(const can::Frame& f, can::Part part, std::size_t line);
+
+  can::Link link_;
+  const dbc::Database& db_;
+  can::Receiver controller_rx_{}, arm_rx_{};
+  can::Assembler setpoint_{};
+  bool in_period_ = false;
+  std::uint32_t period_setpoints_ = 0;
+  CheckReport r_;
+};
+
+bool Checker::valid(const LogFrame& lf, can::Part part, std::size_t line) {
+  std::string why;
+  if (lf.error_frame) {
+    why = "error frame";
+  } else if (lf.remote) {
+    why = "remote frame";
+  } else if (part == can::Part::Count_) {
+    why = "unknown id";
+  } else if (!(bus_parts(link_) & can::part_bit(part))) {
+    why = std::string(can::part_spec(link_, part).name) + " does not belong on this bus";
+  } else if (const can::CodecError e = decode(link_, part, lf.frame); e != can::CodecError::Ok) {
+    why = std::string(can::part_spec(link_, part).name) + ": " + can::to_string(e);
+  } else {
+    why = dbc_mismatch(db_, lf.frame);
+  }
+  if (why.empty()) return true;
+  ++r_.invalid_frames;
+  char id[16];
+  std::snprintf(id, sizeof id, "%03X", static_cast<unsigned>(lf.frame.id));
+  problem(line, std::string(id) + ": " + why);
+  return false;
+}
+
+void Checker::e2e(const can::Frame& f, can::Part part, std::size_t line) {
+  auto check = [&](can::Receiver& rx, const char* role) {
+    const can::RxResult res = can::receive(rx, f, nullptr);
+    if (res == can::RxResult::Ok) return;
+    ++r_.e2e_errors;
+    problem(line, std::string(role) + " receiver: " + can::to_string(res));
+  };
+  if (part == can::Part::Sync || !from_controller(part)) check(controller_rx_, "controller");
+  if (part == can::Part::Sync || from_controller(part)) check(arm_rx_, "arm");
+}
+
+void Checker::period(const can::Frame& f, can::Part part, std::size_t line) {
+  if (part == can::Part::Command) {
+    can::CommandMsg cmd{};
+    if (can::decode_command(link_, f, cmd) == can::CodecError::Ok &&
+        cmd.command == can::CommandCode::Start)
+      r_.started = true;
+    return;
+  }
+  if (!r_.started) return;
+  if (part == can::Part::Sync) {
+    close_period();
+    if (in_period_ && period_setpoints_ == 0) problem(line, "no setpoint since the last SYNC");
+    ++r_.sync;
+    in_period_ = true;
+    period_setpoints_ = 0;
+  } else if (can::setpoint_parts(link_) & can::part_bit(part)) {
+    if (can::assembler_add(setpoint_, part, can::e2e_counter(can::part_spec(link_, part), f))) {
+      ++r_.setpoints;
+      ++period_setpoints_;
+    }
+  }
+}
+
+void Checker::frame(const LogFrame& lf, std::size_t line) {
+  ++r_.frames;
+  const can::Part part = lf.frame.flags & can::kFlagExtended ? can::Part::Count_
+                                                             : can::part_for_id(link_, lf.frame.id);
+  if (!valid(lf, part, line)) return;
+  e2e(lf.frame, part, line);
+  period(lf.frame, part, line);
+}
+
+}  // namespace
+
+const dbc::Database& protocol_dbc() {
+  static const dbc::Database db = [] {
+    std::istringstream in(detail::kProtocolDbc);
+    return dbc::parse(in, "btdmp.dbc");
+  }();
+  return db;
+}
+
+CheckReport check_log(const std::vector<LogFrame>& log, const can::Link& link,
+                      const dbc::Database& db) {
+  Checker c(link, db);
+  for (std::size_t i = 0; i < log.size(); ++i) c.frame(log[i], i + 1);
+  return c.finish();
+}
+
+}  // namespace btdmp::armsim
