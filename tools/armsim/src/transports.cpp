@@ -101,7 +101,7 @@ class Slcan : public Transport {
     if (n == 0) throw TransportError("a frame SLCAN cannot carry");
     std::size_t done = 0;
     while (done < n) {
-      const ssize_t w = ::write(fd_, line + done, n - done);
+      const ssize_t w = ::send(fd_, line + done, n - done, MSG_NOSIGNAL);  // EPIPE, not SIGPIPE
       if (w < 0 && errno == EINTR) continue;
       if (w <= 0) throw TransportError(path_ + ": write: " + std::strerror(errno));
       done += static_cast<std::size_t>(w);
