@@ -232,6 +232,9 @@ ArmResult Arm::run() {
   std::memcpy(setpoint_.quaternion, in0.quaternion, sizeof setpoint_.quaternion);
   const int steps = static_cast<int>(c_.period_us / 1000);
   for (;;) {
+    // A setpoint that came after its timeout (or a status after its setpoint) is read now, so
+    // that it is not taken for the answer to the next SYNC.
+    wait(0, false, false);
     send_cycle_frames();
     if (wait(c_.setpoint_timeout_ms, true, false)) {
       ++r_.setpoints;
