@@ -39,6 +39,14 @@ TEST_CASE("candump: classic, FD, extended, error and remote lines are read as wr
   CHECK(f.frame.len == 12);
   CHECK(f.frame.data[11] == 0x0B);
   CHECK(armsim::parse_log_line("(1.000000) x 302##0AA").frame.flags == can::kFlagFd);
+  // can-utils 2023 (Debian 12's candump in the CAN VM) writes FDF too: flags 5 = FDF | BRS. This
+  // line is armsim's first feedback frame as that candump logged it from vcan0.
+  const armsim::LogFrame vm = armsim::parse_log_line(
+      "(1797454957.104559) vcan0 302##514390020A107A52CF51A47024B7F9FF200000000");
+  CHECK(vm.frame.flags == (can::kFlagFd | can::kFlagBrs));
+  CHECK(vm.frame.len == 20);
+  CHECK(vm.frame.data[0] == 0x14);
+  CHECK(vm.frame.data[19] == 0x00);
 
   const armsim::LogFrame e = armsim::parse_log_line("(1.000000) vcan0 20000040#0000000000000000");
   CHECK(e.error_frame);
