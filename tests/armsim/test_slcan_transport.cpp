@@ -120,10 +120,15 @@ TEST_CASE("armsim over SLCAN on a Unix socket runs the loopback's trial frame fo
   // each direction carries the same frames in the same order.
   CHECK(std::abs(static_cast<long>(over_slcan.cycles) - static_cast<long>(direct.cycles)) <= 1);
   const std::string setpoint = "1:" + std::to_string(can::part_spec({}, can::Part::SetpointFd).id);
+  // Sent frames from the Start command on: before it, how many cycles the arm sends until the
+  // first status comes back depends on the machine's load.
+  const std::string command = "0:" + std::to_string(can::part_spec({}, can::Part::Command).id);
   std::vector<std::string> split[2][2];  // [run][sent, received setpoints]
   for (int run = 0; run < 2; ++run)
     for (const std::string& f : frames[run]) {
-      if (f[0] == '0') split[run][0].push_back(f);
+      if (f.rfind(command + ":", 0) == 0 || !split[run][0].empty()) {
+        if (f[0] == '0') split[run][0].push_back(f);
+      }
       if (f.rfind(setpoint + ":", 0) == 0) split[run][1].push_back(f);
     }
   for (int way = 0; way < 2; ++way) {

@@ -175,7 +175,7 @@ void Arm::start() {
       throw ArmError("no status from the controller within " +
                      std::to_string(c_.startup_timeout_ms) + " ms");
     send_cycle_frames();
-    wait(100, false, true);
+    wait(500, false, true);  // a daemon that starts later gets a fresh SYNC twice a second
   }
   send_command(can::CommandCode::Start, c_.model_hash);
   // The answer is a status sent at once; a periodic status already on its way may come first.
