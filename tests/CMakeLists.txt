@@ -42,9 +42,14 @@ foreach(variant f64 f32)
   endif()
   btdmp_add_test_suite(${suite} can btdmp::runtime_${variant} btdmp_reference_model_${variant}
                        PREFIX ${prefix})
+  target_include_directories(${suite} PRIVATE ${PROJECT_SOURCE_DIR}/targets/can)  # dbc.hpp
   target_compile_definitions(${suite} PRIVATE
                              BTDMP_CAN_DBC="${PROJECT_SOURCE_DIR}/targets/can/btdmp.dbc")
 endforeach()
+
+if(TARGET btdmp_linux_test_deps)  # the Linux controller (targets/linux): SocketCAN, loop, options
+  btdmp_add_test_suite(linux_tests linux btdmp_linux_test_deps)
+endif()
 
 # The symbol gate on every runtime variant, and proof that it fails closed.
 add_test(NAME "runtime: objects reference no heap, exception or RTTI symbol"
@@ -73,6 +78,7 @@ if(BTDMP_BUILD_TOOLS)
   include(${CMAKE_CURRENT_SOURCE_DIR}/codegen/codegen.cmake)  # generated test tables, float and Cortex-M4F builds, package test
   btdmp_add_test_suite(plant_tests plant btdmp_plant)
   btdmp_add_test_suite(sim_tests sim btdmp_sim)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/armsim/armsim.cmake)  # btdmp armsim, can-check, replay
   target_compile_definitions(sim_tests PRIVATE BTDMP_DEMOS_DIR="${PROJECT_SOURCE_DIR}/tools/demos")
   # btdmp sim's input errors: exactly one line naming the problem, then exit code 1.
   function(btdmp_add_sim_error_test what message)
