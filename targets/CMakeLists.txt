@@ -23,3 +23,4 @@ if(BTDMP_BUILD_TESTS)
   # The reference scene ends with the root's Success (run_reference exits 1 otherwise).
   add_test(NAME "host-sim: the reference model's scripted scene ends in Success" COMMAND run_reference)
 endif()
+add_subdirectory(cortex-m4)  # firmware: cross build, or its QEMU tests from a host build

@@ -1,0 +1,110 @@
+// The controller firmware: the generated model (fw_model.hpp, btdmp_add_model NAME fw) behind the
+// CAN protocol's controller node (rt/can_node.hpp), on the board's CAN port. Paced by SYNC frames
+// (default) or by SysTick at 1 kHz (-DBTDMP_FIRMWARE_PACING=systick). Everything is static and
+// constinit: no constructor runs at reset, nothing is allocated.
+#include "board.hpp"
+#include "btdmp/rt/can_node.hpp"
+#include "btdmp/rt/controller.hpp"
+#include "can_port.hpp"
+#include "fw_model.hpp"
+#include "startup.hpp"
+
+using namespace btdmp;
+namespace can = btdmp::rt::can;
+
+namespace {
+
+constinit rt::ControllerCore core{};
+constinit rt::NodeState nodes[fw_capacity.nodes > 0 ? fw_capacity.nodes : 1]{};
+constinit rt::Trace<fw_capacity.trace> trace{};
+constinit can::Node node{};
+constinit can::Outbox outbox{};
+fw::PortStatus last_status{};
+
+void flush(std::uint64_t now_us) {
+  for (std::uint8_t i = 0; i < outbox.count; ++i) {
+    if (!fw::port_send(outbox.frames[i])) {
+      can::Outbox events{};
+      can::node_event(node, can::NodeEvent::TxOverflow, now_us, events);
+    }
+  }
+  outbox.count = 0;
+}
+
+void event(can::NodeEvent e, std::uint64_t now_us) {
+  can::node_event(node, e, now_us, outbox);
+  flush(now_us);
+}
+
+// Driver status changes become node events: bus-off holds the arm, error-passive is counted.
+void check_port(std::uint64_t now_us) {
+  const fw::PortStatus s = fw::port_status();
+  if (s.bus_off && !last_status.bus_off) event(can::NodeEvent::BusOff, now_us);
+  if (s.error_passive && !last_status.error_passive) event(can::NodeEvent::ErrorPassive, now_us);
+  if ((!s.error_passive && last_status.error_passive) || (!s.bus_off && last_status.bus_off))
+    event(can::NodeEvent::ErrorActive, now_us);
+  if (s.rx_overruns != last_status.rx_overruns) event(can::NodeEvent::RxOverflow, now_us);
+  last_status = s;
+}
+
+[[noreturn]] void halt() {
+  for (;;) asm volatile("wfi");
+}
+
+}  // namespace
+
+// A fault exception: the node goes to Fault (TargetFault) and holds, and its last status and an
+// EMCY go out by polling. No more cycles run, so no setpoint follows: the arm holds on its own
+// setpoint timeout as well.
+void btdmp::fw::on_fault() {
+  if (node.core == nullptr) halt();  // before node_init: nothing to report
+  node.node_fault = can::NodeFault::TargetFault;
+  node.state = can::RunState::Fault;
+  outbox.count = 0;
+  can::node_shutdown(node, outbox);
+  can::Frame emcy{};
+  const can::EmcyMsg msg{0xFF00, 0x01, node_fault_code(node), node.counters.cycles};
+  if (can::encode_emcy(node.config.link, can::Part::EmcyController, msg, emcy) ==
+          can::CodecError::Ok &&
+      outbox.count < can::Outbox::kCapacity)
+    outbox.frames[outbox.count++] = emcy;
+  for (std::uint8_t i = 0; i < outbox.count; ++i) fw::port_send(outbox.frames[i]);
+  halt();
+}
+
+int main() {
+  fw::board_init();
+  can::NodeConfig config;
+#ifdef BTDMP_FW_PACING_SYSTICK
+  config.pacing = can::Pacing::FreeRunning;
+#endif
+  config.sync_timeout_us = fw::kBoardSyncTimeoutUs;
+  if (!fw::port_init(config.link)) halt();
+  rt::Config rt_config;
+  const rt::Storage storage{nodes, fw_capacity.nodes, &trace.log};
+  if (!rt::init(core, fw_model(), fw_capacity, rt_config, storage).ok()) halt();
+  if (can::node_init(node, core, config) != can::NodeError::Ok) halt();
+  std::uint32_t last_tick = fw::board_ticks();
+  for (;;) {
+    const std::uint64_t now = fw::board_micros();
+    can::Frame frame;
+    while (fw::port_receive(frame)) {
+      can::node_receive(node, frame, now, outbox);
+      flush(now);
+    }
+    check_port(now);
+#ifdef BTDMP_FW_PACING_SYSTICK
+    const std::uint32_t tick = fw::board_ticks();
+    if (tick != last_tick) {
+      if (tick - last_tick > 1) event(can::NodeEvent::DeadlineMiss, now);
+      last_tick = tick;
+      can::node_cycle(node, now, outbox);
+      flush(now);
+    }
+#else
+    (void)last_tick;
+#endif
+    can::node_poll(node, now, outbox);
+    flush(now);
+  }
+}

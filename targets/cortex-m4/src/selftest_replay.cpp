@@ -1,0 +1,89 @@
+// QEMU self-test on recorded inputs: the generated model (fw_model.hpp) replays episodes the host
+// simulator recorded (tools/size-report: learned_cycle_driver record, tools/replay_to_cpp), one
+// rt::step per recorded cycle, with the controller configuration of the recording. It reports
+// the cycle meter's worst and median, the stack high-water mark, and the largest difference
+// between the float command on the M4F and the host double build's command (in micrometres).
+// Exit code 0 when every episode ran without a fault and that difference stays within 1 mm.
+#include <cmath>
+
+#include "btdmp/rt/controller.hpp"
+#include "cycle_meter.hpp"
+#include "fw_model.hpp"
+#include "replay.hpp"
+#include "semihost.hpp"
+#include "startup.hpp"
+
+using namespace btdmp;
+namespace sh = btdmp::fw::semihost;
+
+namespace {
+
+constinit rt::ControllerCore core{};
+constinit rt::NodeState nodes[fw_capacity.nodes > 0 ? fw_capacity.nodes : 1]{};
+constinit rt::Trace<fw_capacity.trace> trace{};
+
+rt::Config config_of(const fw::ReplayConfig& r) {
+  rt::Config c;
+  c.period_us = r.period_us;
+  c.bt_divisor = static_cast<std::uint16_t>(r.bt_divisor);
+  c.tau_scale = r.tau_scale;
+  c.watchdog_us = r.watchdog_us;
+  c.end_hold_us = r.end_hold_us;
+  c.limits.max_speed = r.max_speed;
+  c.limits.max_acceleration = r.max_acceleration;
+  c.limits.max_angular_speed = r.max_angular_speed;
+  c.limits.max_angular_acceleration = r.max_angular_acceleration;
+  for (int i = 0; i < 3; ++i) {
+    c.limits.box_min[i] = r.box_min[i];
+    c.limits.box_max[i] = r.box_max[i];
+  }
+  return c;
+}
+
+// Replays one episode; returns the largest command difference in micrometres, or -1 on a fault.
+std::int32_t replay(const fw::ReplayEpisode& episode) {
+  const rt::Storage storage{nodes, fw_capacity.nodes, &trace.log};
+  if (!rt::init(core, fw_model(), fw_capacity, config_of(fw::kReplayConfig), storage).ok())
+    return -1;
+  rt::real worst = 0;
+  for (std::uint32_t k = 0; k < episode.count; ++k) {
+    const fw::ReplayCycle& c = episode.cycles[k];
+    rt::Inputs in{};
+    in.now_us = c.now_us;
+    in.stamp_us = c.stamp_us;
+    for (int i = 0; i < 3; ++i) in.position[i] = c.position[i];
+    for (int i = 0; i < 4; ++i) in.quaternion[i] = c.quaternion[i];
+    for (int i = 0; i < 16; ++i) in.features[i] = c.features[i];
+    rt::Outputs out{};
+    fw::meter::begin();
+    rt::step(core, in, out);
+    fw::meter::end();
+    if (out.fault != rt::Fault::None) return -1;
+    for (int i = 0; i < 3; ++i)
+      worst = std::fmax(worst, std::fabs(out.position[i] - c.expected[i]));
+  }
+  return static_cast<std::int32_t>(worst * rt::real(1e6));
+}
+
+}  // namespace
+
+void btdmp::fw::on_fault() {
+  sh::write("selftest_replay: fault exception\n");
+  sh::exit(3);
+}
+
+int main() {
+  fw::meter::start();
+  bool ok = true;
+  std::int32_t worst_um = 0;
+  for (unsigned e = 0; e < fw::kReplayEpisodeCount; ++e) {
+    const std::int32_t um = replay(fw::kReplayEpisodes[e]);
+    sh::write_line("episode_max_command_difference_um", um);
+    ok &= um >= 0 && um <= 1000;
+    if (um > worst_um) worst_um = um;
+  }
+  fw::report_meter();
+  sh::write_line("stack_high_water", static_cast<std::int32_t>(fw::stack_high_water()));
+  sh::write(ok ? "selftest_replay: pass\n" : "selftest_replay: FAIL\n");
+  sh::exit(ok ? 0 : 1);
+}
