@@ -86,3 +86,4 @@ if(BTDMP_BUILD_TOOLS)
                            x.json --scenario O1 --disturb OBS@soon)
   include(${CMAKE_CURRENT_SOURCE_DIR}/sim/experiments.cmake)  # btdmp experiments: Tables 1, 2; bad input
 endif()
+btdmp_add_test_suite(cortex_m4_tests cortex-m4 btdmp::runtime_f32 PREFIX "cortex-m4")  # bxCAN vs a simulated register block

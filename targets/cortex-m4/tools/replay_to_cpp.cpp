@@ -21,7 +21,7 @@ constexpr int kFeatures = 16;  // ReplayCycle::features (replay.hpp)
 
 void put_reals(std::FILE* f, const double* v, int n) {
   std::fprintf(f, "{");
-  for (int i = 0; i < n; ++i) std::fprintf(f, "%s%.9gf", i ? "," : "", v[i]);
+  for (int i = 0; i < n; ++i) std::fprintf(f, "%s%.9ef", i ? "," : "", v[i]);
   std::fprintf(f, "}");
 }
 
@@ -74,8 +74,8 @@ int main(int argc, char** argv) {
   std::fprintf(f, "};\nconst unsigned kReplayEpisodeCount = %zuu;\n", counts.size());
   const rt::Limits& l = config.limits;
   std::fprintf(f,
-               "const ReplayConfig kReplayConfig = {%uu, %uu, %.9gf, %uu, %uu, %.9gf, %.9gf, "
-               "%.9gf, %.9gf, ",
+               "const ReplayConfig kReplayConfig = {%uu, %uu, %.9ef, %uu, %uu, %.9ef, %.9ef, "
+               "%.9ef, %.9ef, ",
                config.period_us, unsigned{config.bt_divisor}, config.tau_scale, config.watchdog_us,
                config.end_hold_us, l.max_speed, l.max_acceleration, l.max_angular_speed,
                l.max_angular_acceleration);
