@@ -1,0 +1,46 @@
+// The CAN port on the STM32F446RE: CAN1 (0x40006400) through the register-level driver.
+#include "bxcan.hpp"
+#include "can_port.hpp"
+
+namespace btdmp::fw {
+
+namespace {
+
+// Volatile loads and stores into the peripheral's register block.
+struct Mmio {
+  std::uintptr_t base;
+  std::uint32_t read(bxcan::Reg r) { return *reinterpret_cast<volatile std::uint32_t*>(base + r); }
+  void write(bxcan::Reg r, std::uint32_t v) {
+    *reinterpret_cast<volatile std::uint32_t*>(base + r) = v;
+  }
+};
+
+Mmio can1{0x40006400};
+bxcan::Counters counters;
+
+}  // namespace
+
+bool port_init(const rt::can::Link& link) {
+  return bxcan::init(can1, link);
+}
+
+bool port_send(const rt::can::Frame& frame) {
+  return bxcan::send(can1, frame);
+}
+
+bool port_receive(rt::can::Frame& frame) {
+  return bxcan::receive(can1, frame, counters);
+}
+
+PortStatus port_status() {
+  const bxcan::Status s = bxcan::status(can1);
+  PortStatus p;
+  p.tec = s.tec;
+  p.rec = s.rec;
+  p.error_passive = s.error_passive;
+  p.bus_off = s.bus_off;
+  p.rx_overruns = counters.fifo_overruns;
+  return p;
+}
+
+}  // namespace btdmp::fw
