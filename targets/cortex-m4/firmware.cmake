@@ -6,6 +6,10 @@ set(BTDMP_FIRMWARE_MODEL "${PROJECT_SOURCE_DIR}/tests/codegen/data/base_model.js
 set(BTDMP_FIRMWARE_TRACE 16 CACHE STRING "Trace ring-buffer events on the target (8 bytes each)")
 set(BTDMP_FIRMWARE_REPLAY "" CACHE FILEPATH
     "Optional: recorded inputs as C++ (tools/size-report makes it) for selftest_replay.elf")
+# The controller's watchdog and end hold: btdmp sim's defaults for the ideal sensor profile (a
+# 15 Hz camera: 66,666 us; 100 ms end hold), so that an armsim episode runs the same controller.
+set(BTDMP_FIRMWARE_WATCHDOG_US 66666 CACHE STRING "rt::Config::watchdog_us")
+set(BTDMP_FIRMWARE_END_HOLD_US 100000 CACHE STRING "rt::Config::end_hold_us")
 set(BTDMP_FIRMWARE_PACING "sync" CACHE STRING "Control loop pacing: sync (SYNC frames) or systick (1 kHz)")
 set_property(CACHE BTDMP_FIRMWARE_PACING PROPERTY STRINGS sync systick)
 if(NOT BTDMP_FIRMWARE_BOARD MATCHES "^(stm32f446re|mps2-an386)$")
@@ -60,13 +64,31 @@ function(btdmp_fw_link target)
     VERBATIM)
 endfunction()
 
-add_executable(firmware src/firmware.cpp ${fw_board_sources})
-btdmp_add_model(firmware NAME fw MODEL ${BTDMP_FIRMWARE_MODEL} REAL float
-                TRACE ${BTDMP_FIRMWARE_TRACE})
-if(BTDMP_FIRMWARE_PACING STREQUAL "systick")
-  target_compile_definitions(firmware PRIVATE BTDMP_FW_PACING_SYSTICK)
-endif()
-btdmp_fw_link(firmware)
+# btdmp_fw_firmware(<target> <model.json>): the controller firmware for one model.
+function(btdmp_fw_firmware target model)
+  add_executable(${target} src/firmware.cpp ${fw_board_sources})
+  btdmp_add_model(${target} NAME fw MODEL ${model} REAL float TRACE ${BTDMP_FIRMWARE_TRACE}
+                  OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/btdmp_models/${target})
+  target_compile_definitions(${target} PRIVATE
+                             BTDMP_FW_WATCHDOG_US=${BTDMP_FIRMWARE_WATCHDOG_US}u
+                             BTDMP_FW_END_HOLD_US=${BTDMP_FIRMWARE_END_HOLD_US}u)
+  if(BTDMP_FIRMWARE_PACING STREQUAL "systick")
+    target_compile_definitions(${target} PRIVATE BTDMP_FW_PACING_SYSTICK)
+  endif()
+  btdmp_fw_link(${target})
+endfunction()
+
+btdmp_fw_firmware(firmware ${BTDMP_FIRMWARE_MODEL})
+# More images from one build (the runtime is compiled once): "name=model.json,name=..." gives
+# firmware_<name>.elf each (the host build's QEMU episodes use it).
+set(BTDMP_FIRMWARE_EXTRA_MODELS "" CACHE STRING "Extra firmware images: name=model.json,...")
+string(REPLACE "," ";" fw_extra "${BTDMP_FIRMWARE_EXTRA_MODELS}")
+foreach(entry IN LISTS fw_extra)
+  if(NOT entry MATCHES "^([a-z0-9_]+)=(.+)$")
+    message(FATAL_ERROR "BTDMP_FIRMWARE_EXTRA_MODELS: '${entry}' is not name=model.json")
+  endif()
+  btdmp_fw_firmware(firmware_${CMAKE_MATCH_1} ${CMAKE_MATCH_2})
+endforeach()
 
 if(BTDMP_FIRMWARE_BOARD STREQUAL "mps2-an386")
   add_executable(selftest_reference src/selftest_reference.cpp src/semihost.cpp)

@@ -12,6 +12,38 @@ if(NOT BTDMP_ARM_GXX OR NOT BTDMP_QEMU_ARM)
 endif()
 include(ExternalProject)
 set(btdmp_fw_qemu_dir ${CMAKE_CURRENT_BINARY_DIR}/qemu)
+
+# With btdmp armsim (tools/armsim): the single models O1-O3 and the combined model learned from
+# tools/demos in this build, one firmware image each (firmware_o1.elf, ...), and one armsim
+# episode per image in QEMU over SLCAN.
+set(btdmp_fw_extra "")
+set(btdmp_fw_armsim OFF)
+if(EXISTS ${PROJECT_SOURCE_DIR}/tools/armsim)
+  set(btdmp_fw_armsim ON)
+  set(models_dir ${CMAKE_CURRENT_BINARY_DIR}/models)
+  set(model_files "")
+  foreach(op O1 O2 O3)
+    string(TOLOWER ${op} name)
+    add_custom_command(
+      OUTPUT ${models_dir}/${op}.json
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${models_dir}
+      COMMAND $<TARGET_FILE:btdmp> learn ${PROJECT_SOURCE_DIR}/tools/demos/${op}.csv
+              --out ${models_dir}/${op}.json
+      DEPENDS btdmp ${PROJECT_SOURCE_DIR}/tools/demos/${op}.csv
+      COMMENT "Learning ${op} for the firmware episodes"
+      VERBATIM)
+    list(APPEND model_files ${models_dir}/${op}.json)
+    string(APPEND btdmp_fw_extra "${name}=${models_dir}/${op}.json,")
+  endforeach()
+  add_custom_command(
+    OUTPUT ${models_dir}/combined.json
+    COMMAND $<TARGET_FILE:btdmp> merge ${model_files} --out ${models_dir}/combined.json
+    DEPENDS btdmp ${model_files}
+    COMMENT "Merging O1-O3 into the combined model for the firmware episodes"
+    VERBATIM)
+  string(APPEND btdmp_fw_extra "combined=${models_dir}/combined.json")
+  add_custom_target(btdmp_firmware_models DEPENDS ${model_files} ${models_dir}/combined.json)
+endif()
 set(btdmp_fw_launcher "")
 if(CMAKE_CXX_COMPILER_LAUNCHER)
   set(btdmp_fw_launcher -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER})
@@ -23,10 +55,31 @@ ExternalProject_Add(btdmp_firmware_qemu
   CMAKE_ARGS --toolchain ${PROJECT_SOURCE_DIR}/cmake/toolchains/cortex-m4.cmake
              -DCMAKE_BUILD_TYPE=Release -DBTDMP_FIRMWARE_BOARD=mps2-an386
              -DBTDMP_CODEGEN_EXECUTABLE=$<TARGET_FILE:btdmp_codegen> ${btdmp_fw_launcher}
+             -DBTDMP_FIRMWARE_EXTRA_MODELS=${btdmp_fw_extra}
   INSTALL_COMMAND ""
   BUILD_ALWAYS ON)
 # btdmp_codegen is defined later (codegen/ comes after targets/): a plain target dependency.
 add_dependencies(btdmp_firmware_qemu btdmp_codegen)
+if(btdmp_fw_armsim)
+  add_dependencies(btdmp_firmware_qemu btdmp_firmware_models)
+  # btdmp_add_firmware_episode(<title> <image> <model> armsim args...): armsim's exit code (0 =
+  # the trial succeeded as it judges it) is the test's.
+  function(btdmp_add_firmware_episode title image model)
+    add_test(NAME "cortex-m4: ${title}"
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/qemu-episode.sh ${BTDMP_QEMU_ARM}
+                     ${btdmp_fw_qemu_dir}/targets/cortex-m4/${image}.elf $<TARGET_FILE:btdmp>
+                     --model ${model} ${ARGN})
+    set_tests_properties("cortex-m4: ${title}" PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  endfunction()
+  foreach(op O1 O2 O3)
+    string(TOLOWER ${op} name)
+    btdmp_add_firmware_episode("${op} on the M4F in QEMU against btdmp armsim over SLCAN"
+                               firmware_${name} ${models_dir}/${op}.json --scenario ${op})
+  endforeach()
+  btdmp_add_firmware_episode("combined model, O1 + OBS -> O3 (Table 2) on the M4F in QEMU"
+                             firmware_combined ${models_dir}/combined.json --scenario O1
+                             --disturb OBS@1.5)
+endif()
 
 set(btdmp_qemu_args -M mps2-an386 -nographic -monitor none -serial none -icount shift=0
     -semihosting-config enable=on,target=native)

@@ -32,6 +32,8 @@ bool port_receive(rt::can::Frame& frame) {
   return bxcan::receive(can1, frame, counters);
 }
 
+void port_wait() {}
+
 PortStatus port_status() {
   const bxcan::Status s = bxcan::status(can1);
   PortStatus p;

@@ -25,5 +25,9 @@ bool port_send(const rt::can::Frame& frame);
 // The next received frame, if any.
 bool port_receive(rt::can::Frame& frame);
 PortStatus port_status();
+// Sleeps until a frame may have arrived or the next SysTick (SLCAN: WFI on the UART's RX
+// interrupt, which keeps QEMU's emulated CPU from spinning on the UART); returns at once where
+// the port is polled (bxCAN).
+void port_wait();
 
 }  // namespace btdmp::fw

@@ -81,6 +81,8 @@ int main() {
   config.sync_timeout_us = fw::kBoardSyncTimeoutUs;
   if (!fw::port_init(config.link)) halt();
   rt::Config rt_config;
+  rt_config.watchdog_us = BTDMP_FW_WATCHDOG_US;
+  rt_config.end_hold_us = BTDMP_FW_END_HOLD_US;
   const rt::Storage storage{nodes, fw_capacity.nodes, &trace.log};
   if (!rt::init(core, fw_model(), fw_capacity, rt_config, storage).ok()) halt();
   if (can::node_init(node, core, config) != can::NodeError::Ok) halt();
@@ -88,9 +90,11 @@ int main() {
   for (;;) {
     const std::uint64_t now = fw::board_micros();
     can::Frame frame;
+    bool received = false;
     while (fw::port_receive(frame)) {
       can::node_receive(node, frame, now, outbox);
       flush(now);
+      received = true;
     }
     check_port(now);
 #ifdef BTDMP_FW_PACING_SYSTICK
@@ -106,5 +110,6 @@ int main() {
 #endif
     can::node_poll(node, now, outbox);
     flush(now);
+    if (!received) fw::port_wait();
   }
 }

@@ -17,6 +17,10 @@ struct CmsdkUart {
   volatile std::uint32_t bauddiv;
 };
 constexpr std::uint32_t kTxFull = 1u << 0, kRxFull = 1u << 1, kRxOverrun = 1u << 3;
+constexpr std::uint32_t kCtrlTxRx = 0x3, kCtrlRxInterrupt = 1u << 3, kIntRx = 1u << 1;
+volatile std::uint32_t& nvic_iser0() {
+  return *reinterpret_cast<volatile std::uint32_t*>(0xE000E100);
+}
 CmsdkUart& uart0() {
   return *reinterpret_cast<CmsdkUart*>(0x40004000);
 }
@@ -28,7 +32,8 @@ std::uint32_t uart_overruns = 0;
 
 bool port_init(const rt::can::Link&) {
   uart0().bauddiv = 16;  // the smallest divisor the UART accepts; QEMU ignores the rate
-  uart0().ctrl = 0x3;
+  uart0().ctrl = kCtrlTxRx | kCtrlRxInterrupt;
+  nvic_iser0() = 1u << 0;  // UART0 RX is IRQ 0 on mps2-an386 (QEMU hw/arm/mps2.c)
   return true;
 }
 
@@ -56,6 +61,14 @@ bool port_receive(rt::can::Frame& frame) {
   return false;
 }
 
+// Interrupts masked between the check and WFI: a character arriving in between leaves the
+// interrupt pending, and WFI returns at once.
+void port_wait() {
+  asm volatile("cpsid i" ::: "memory");
+  if (!(uart0().state & kRxFull)) asm volatile("wfi" ::: "memory");
+  asm volatile("cpsie i" ::: "memory");
+}
+
 PortStatus port_status() {
   PortStatus s;
   s.rx_overruns = uart_overruns + decoder.errors;  // a malformed line is a lost frame
@@ -63,3 +76,8 @@ PortStatus port_status() {
 }
 
 }  // namespace btdmp::fw
+
+// The RX interrupt only wakes the core: clear it; the main loop reads the character.
+extern "C" void Irq0_Handler() {
+  btdmp::fw::uart0().intstatus = btdmp::fw::kIntRx;
+}

@@ -18,6 +18,9 @@ void Default_Handler();
 // SysTick is the firmware's (1 kHz pacing and the clock); a weak default keeps other builds
 // linkable.
 void SysTick_Handler() __attribute__((weak, alias("Default_Handler")));
+// The first device interrupt: mps2-an386's UART0 RX (the SLCAN port's wake-up); on the
+// STM32F446 the window watchdog, which nothing enables.
+void Irq0_Handler() __attribute__((weak, alias("Default_Handler")));
 }
 
 namespace {
@@ -79,9 +82,9 @@ extern "C" void Default_Handler() {
 }
 
 // ARMv7-M: initial SP, 15 system exceptions, then the device IRQs (STM32F446: 97; mps2-an386
-// uses fewer). The firmware polls its peripherals and enables no IRQ; the IRQ entries are null,
-// so a stray one vectors to address 0 without the Thumb bit: a UsageFault that escalates to
-// HardFault, i.e. the fault path.
+// uses fewer). The firmware polls its peripherals; only IRQ 0 may be enabled (the SLCAN port's
+// wake-up). The other IRQ entries are null, so a stray one vectors to address 0 without the
+// Thumb bit: a UsageFault that escalates to HardFault, i.e. the fault path.
 using Vector = void (*)();
 constexpr int kIrqCount = 97;
 extern "C" __attribute__((section(".isr_vector"), used)) const Vector kVectors[16 + kIrqCount] = {
@@ -101,4 +104,5 @@ extern "C" __attribute__((section(".isr_vector"), used)) const Vector kVectors[1
     nullptr,
     Default_Handler,  // PendSV
     SysTick_Handler,
+    Irq0_Handler,
 };
