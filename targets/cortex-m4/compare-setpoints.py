@@ -42,6 +42,7 @@ def main():
     parser.add_argument("log_b")
     parser.add_argument("--max-position", type=float, default=math.inf)
     parser.add_argument("--max-angle", type=float, default=math.inf)
+    parser.add_argument("--max-count-difference", type=int, default=0)
     args = parser.parse_args()
     a, b = setpoints(args.log_a), setpoints(args.log_b)
     n = min(len(a), len(b))
@@ -50,8 +51,7 @@ def main():
     print(f"setpoints {len(a)} {len(b)}")
     print(f"max_position_difference_m {dp:.3g}")
     print(f"max_angle_difference_rad {da:.3g}")
-    # The last SYNC may or may not be answered before the simulator ends the trial.
-    ok = abs(len(a) - len(b)) <= 1 and n > 0 and dp <= args.max_position and da <= args.max_angle
+    ok = abs(len(a) - len(b)) <= args.max_count_difference and n > 0 and dp <= args.max_position and da <= args.max_angle
     return 0 if ok else 1
 
 

@@ -4,7 +4,9 @@
 # simulated arm; it judges the trial), stops QEMU, then runs the same trial with the controller
 # node in armsim's process (--loopback: the host build) and compares the two commanded
 # trajectories (compare-setpoints.py: position within 1e-5 m; orientation within 1e-4 rad, the
-# wire's quaternion steps being 3e-5). Fails when either trial fails or they differ more.
+# wire's quaternion steps being 3e-5; the same number of setpoints within one status period, 10
+# cycles: armsim ends a trial on a status frame, whose phase depends on when the firmware's
+# first status reached it, i.e. on wall time). Fails when either trial fails or they differ more.
 # Paced by the SYNC frames armsim sends: one control cycle per SYNC, whatever the wall time.
 #   qemu-episode.sh QEMU FIRMWARE.elf BTDMP [armsim args: --scenario O1 --model m.json ...]
 set -euo pipefail
@@ -37,4 +39,4 @@ qemu_pid=""
 "$btdmp" armsim --loopback --log "$dir/host.log" "$@" >"$dir/host.out" ||
   { cat "$dir/host.out" >&2; echo "qemu-episode: the host trial failed" >&2; exit 1; }
 python3 "$(dirname "$0")/compare-setpoints.py" "$dir/firmware.log" "$dir/host.log" \
-  --max-position 1e-5 --max-angle 1e-4
+  --max-position 1e-5 --max-angle 1e-4 --max-count-difference 10
