@@ -4,6 +4,8 @@
 
 #include <cstdint>
 
+#include "btdmp/rt/can.hpp"
+
 namespace btdmp::fw {
 
 // Clocks and the SysTick interrupt at 1 kHz (the free-running pacing and the clock).
@@ -16,5 +18,8 @@ std::uint32_t board_ticks();
 // Faults the node when no SYNC came for this long; 0 = not monitored (QEMU: its clock follows
 // the host's wall time, which must not pace or fault an emulated episode).
 extern const std::uint32_t kBoardSyncTimeoutUs;
+// The bus the board's CAN port carries: bxCAN is classic CAN 2.0 (500 Hz cycle, docs/can.md);
+// SLCAN carries CAN FD frames (1 kHz).
+extern const rt::can::Bus kBoardBus;
 
 }  // namespace btdmp::fw

@@ -5,6 +5,7 @@
 
 namespace btdmp::fw {
 
+const rt::can::Bus kBoardBus = rt::can::Bus::Fd;
 const std::uint32_t kBoardSyncTimeoutUs = 0;
 
 void board_init() {
