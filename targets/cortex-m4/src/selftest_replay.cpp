@@ -2,8 +2,8 @@
 // simulator recorded (tools/size-report: learned_cycle_driver record, tools/replay_to_cpp), one
 // rt::step per recorded cycle, with the controller configuration of the recording. It reports
 // the cycle meter's worst and median, the stack high-water mark, and the largest difference
-// between the float command on the M4F and the host double build's command (in micrometres).
-// Exit code 0 when every episode ran without a fault and that difference stays within 1 mm.
+// between the float command on the M4F and the host double build's command (in nanometres).
+// Exit code 0 when every episode ran without a fault and that difference stays within 1e-5 m.
 #include <cmath>
 
 #include "btdmp/rt/controller.hpp"
@@ -40,7 +40,7 @@ rt::Config config_of(const fw::ReplayConfig& r) {
   return c;
 }
 
-// Replays one episode; returns the largest command difference in micrometres, or -1 on a fault.
+// Replays one episode; returns the largest command difference in nanometres, or -1 on a fault.
 std::int32_t replay(const fw::ReplayEpisode& episode) {
   const rt::Storage storage{nodes, fw_capacity.nodes, &trace.log};
   if (!rt::init(core, fw_model(), fw_capacity, config_of(fw::kReplayConfig), storage).ok())
@@ -62,7 +62,7 @@ std::int32_t replay(const fw::ReplayEpisode& episode) {
     for (int i = 0; i < 3; ++i)
       worst = std::fmax(worst, std::fabs(out.position[i] - c.expected[i]));
   }
-  return static_cast<std::int32_t>(worst * rt::real(1e6));
+  return static_cast<std::int32_t>(worst * rt::real(1e9));
 }
 
 }  // namespace
@@ -75,12 +75,10 @@ void btdmp::fw::on_fault() {
 int main() {
   fw::meter::start();
   bool ok = true;
-  std::int32_t worst_um = 0;
   for (unsigned e = 0; e < fw::kReplayEpisodeCount; ++e) {
-    const std::int32_t um = replay(fw::kReplayEpisodes[e]);
-    sh::write_line("episode_max_command_difference_um", um);
-    ok &= um >= 0 && um <= 1000;
-    if (um > worst_um) worst_um = um;
+    const std::int32_t nm = replay(fw::kReplayEpisodes[e]);
+    sh::write_line("episode_max_command_difference_nm", nm);
+    ok &= nm >= 0 && nm <= 10'000;  // the bound, 1e-5 m, against the double build
   }
   fw::report_meter();
   sh::write_line("stack_high_water", static_cast<std::int32_t>(fw::stack_high_water()));
