@@ -91,6 +91,9 @@ foreach(entry IN LISTS fw_extra)
 endforeach()
 
 if(BTDMP_FIRMWARE_BOARD STREQUAL "mps2-an386")
+  # The fault path: the same firmware, faulting on purpose after its first poll.
+  btdmp_fw_firmware(firmware_fault_test ${BTDMP_FIRMWARE_MODEL})
+  target_compile_definitions(firmware_fault_test PRIVATE BTDMP_FW_INJECT_FAULT)
   add_executable(selftest_reference src/selftest_reference.cpp src/semihost.cpp)
   target_link_libraries(selftest_reference PRIVATE btdmp_reference_model_f32)
   btdmp_fw_link(selftest_reference SETUP_USES_DOUBLE)

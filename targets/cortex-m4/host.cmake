@@ -98,5 +98,14 @@ add_test(NAME "cortex-m4: the post-link check fails when nm fails"
 set_tests_properties("cortex-m4: the post-link check fails on soft double (the reference self-test without its exemption)"
                      "cortex-m4: the post-link check fails when nm fails"
                      PROPERTIES WILL_FAIL TRUE)
+# The fault handler's report on UART0 (SLCAN): the controller's EMCY, 0x080 + node 1, code
+# 0xFF00 (device-specific, little endian), error register 0x01, fault 0x46
+# (NodeFault::TargetFault), at cycle 0. QEMU keeps running the halted core: timeout ends it,
+# the regular expression decides.
+add_test(NAME "cortex-m4: a HardFault holds the node and reports TargetFault (EMCY) over SLCAN"
+         COMMAND timeout 10 ${BTDMP_QEMU_ARM} -M mps2-an386 -nographic -monitor none
+                 -serial stdio -kernel ${btdmp_fw_qemu_dir}/targets/cortex-m4/firmware_fault_test.elf)
+set_tests_properties("cortex-m4: a HardFault holds the node and reports TargetFault (EMCY) over SLCAN"
+                     PROPERTIES PASS_REGULAR_EXPRESSION "t081800FF014600000000\r" TIMEOUT 30)
 set_tests_properties("cortex-m4: the reference scene on the M4F in QEMU ends in Success, actions in order"
                      PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "selftest: pass")

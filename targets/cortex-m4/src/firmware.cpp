@@ -115,6 +115,11 @@ int main() {
 #endif
     can::node_poll(node, now, outbox);
     flush(now);
+#ifdef BTDMP_FW_INJECT_FAULT
+    // The fault-path test image: an undefined instruction once the node has announced itself
+    // (a UsageFault, escalated to HardFault since it is not enabled).
+    asm volatile("udf #0");
+#endif
     if (!received) fw::port_wait();
   }
 }
