@@ -13,6 +13,9 @@ SysTickRegs& systick() {
 constexpr std::uint32_t kBins = 1024;  // up to 40,960 instructions per cycle; beyond: last bin
 std::uint32_t histogram[kBins];
 std::uint32_t begin_val = 0, worst = 0, count = 0;
+bool recording = false;
+std::uint8_t record_steps[kRecordCapacity];
+std::uint32_t record_count = 0;
 
 }  // namespace
 
@@ -32,6 +35,30 @@ void end() {
   if (steps > worst) worst = steps;
   ++histogram[steps < kBins ? steps : kBins - 1];
   ++count;
+  if (recording && record_count < kRecordCapacity)
+    record_steps[record_count++] = static_cast<std::uint8_t>(steps < 255 ? steps : 255);
+}
+
+void shift(std::uint32_t j) {
+  // nop, subs, bne: 3 instructions per pass; cbz skips the loop for j = 0.
+  asm volatile(
+      "cbz %0, 2f\n"
+      "1: nop\n"
+      "subs %0, %0, #1\n"
+      "bne 1b\n"
+      "2:\n"
+      : "+l"(j)
+      :
+      : "cc");
+}
+
+void record() {
+  recording = true;
+}
+
+const std::uint8_t* recorded(std::uint32_t& n) {
+  n = record_count;
+  return record_steps;
 }
 
 std::uint32_t calibrate() {

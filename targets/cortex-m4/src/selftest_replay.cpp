@@ -74,6 +74,17 @@ void btdmp::fw::on_fault() {
 
 int main() {
   fw::meter::start();
+  // tools/size-report runs this 40 times with -append j = 0..39 (cycle_meter.hpp: exact
+  // counts); the first recorded measurement is an empty begin/end pair, the overhead.
+  const std::uint32_t j = sh::last_argument(0);
+  fw::meter::shift(j);
+  fw::meter::record();
+  fw::meter::begin();
+  fw::meter::end();
+  // The second: exactly 4000 NOPs, which the exact count must find (tools/size-report checks).
+  fw::meter::begin();
+  asm volatile(".rept 4000\n nop\n .endr" ::: "memory");
+  fw::meter::end();
   bool ok = true;
   for (unsigned e = 0; e < fw::kReplayEpisodeCount; ++e) {
     const std::int32_t nm = replay(fw::kReplayEpisodes[e]);
@@ -81,6 +92,12 @@ int main() {
     ok &= nm >= 0 && nm <= 10'000;  // the bound, 1e-5 m, against the double build
   }
   fw::report_meter();
+  std::uint32_t recorded = 0;
+  const std::uint8_t* steps = fw::meter::recorded(recorded);
+  sh::write_line("shift", static_cast<std::int32_t>(j));
+  sh::write("steps_begin\n");
+  sh::write_hex(steps, recorded);
+  sh::write("steps_end\n");
   sh::write_line("stack_high_water", static_cast<std::int32_t>(fw::stack_high_water()));
   sh::write(ok ? "selftest_replay: pass\n" : "selftest_replay: FAIL\n");
   sh::exit(ok ? 0 : 1);

@@ -46,6 +46,45 @@ void write_line(const char* name, std::int32_t value) {
   write("\n");
 }
 
+std::uint32_t last_argument(std::uint32_t fallback) {
+  char line[128] = {};
+  struct {
+    char* buffer;
+    std::uint32_t length;
+  } block{line, sizeof line - 1};
+  if (call(0x15, &block) != 0) return fallback;  // SYS_GET_CMDLINE
+  std::uint32_t n = 0, value = 0;
+  bool digits = false;
+  for (; n < block.length && line[n] != '\0'; ++n) {
+    if (line[n] >= '0' && line[n] <= '9') {
+      value = digits ? value * 10 + static_cast<std::uint32_t>(line[n] - '0')
+                     : static_cast<std::uint32_t>(line[n] - '0');
+      digits = true;
+    } else if (line[n] == ' ') {
+      digits = false;
+    } else {
+      digits = false;
+      value = 0;  // a token with other characters is no number
+    }
+  }
+  return n > 0 && (line[n - 1] >= '0' && line[n - 1] <= '9') ? value : fallback;
+}
+
+void write_hex(const std::uint8_t* bytes, std::uint32_t count) {
+  constexpr char kHex[] = "0123456789abcdef";
+  char chunk[2 * 64 + 2];
+  for (std::uint32_t i = 0; i < count; i += 64) {
+    std::uint32_t n = 0;
+    for (std::uint32_t k = i; k < count && k < i + 64; ++k) {
+      chunk[n++] = kHex[bytes[k] >> 4];
+      chunk[n++] = kHex[bytes[k] & 0xF];
+    }
+    chunk[n++] = '\n';
+    chunk[n] = '\0';
+    write(chunk);
+  }
+}
+
 void exit(int code) {
   // ADP_Stopped_ApplicationExit with the exit code as subcode: QEMU exits with that code.
   const std::uint32_t block[2] = {0x20026, static_cast<std::uint32_t>(code)};

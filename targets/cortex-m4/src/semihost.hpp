@@ -13,6 +13,10 @@ void write_int(std::int32_t value);
 // Text, then "name value\n".
 void write_line(const char* name, std::int32_t value);
 [[noreturn]] void exit(int code);
+// The last number on the command line QEMU passes (-append N), or `fallback`.
+std::uint32_t last_argument(std::uint32_t fallback);
+// Bytes as hex digits, 64 per line.
+void write_hex(const std::uint8_t* bytes, std::uint32_t count);
 
 }  // namespace btdmp::fw::semihost
 
