@@ -108,10 +108,17 @@ endif()
 if(BTDMP_FIRMWARE_BOARD STREQUAL "stm32f446re")
   # NUCLEO-F446RE over its ST-LINK/V2-1 (openocd's board file); not run by any test.
   find_program(BTDMP_OPENOCD openocd)
-  add_custom_target(flash
-    COMMAND ${BTDMP_OPENOCD} -f board/st_nucleo_f4.cfg
-            -c "program $<TARGET_FILE:firmware> verify reset exit"
-    DEPENDS firmware
-    COMMENT "Flashing firmware.elf to a NUCLEO-F446RE with openocd"
-    VERBATIM)
+  if(BTDMP_OPENOCD)
+    add_custom_target(flash
+      COMMAND ${BTDMP_OPENOCD} -f board/st_nucleo_f4.cfg
+              -c "program $<TARGET_FILE:firmware> verify reset exit"
+      DEPENDS firmware
+      COMMENT "Flashing firmware.elf to a NUCLEO-F446RE with openocd"
+      VERBATIM)
+  else()
+    add_custom_target(flash
+      COMMAND ${CMAKE_COMMAND} -E echo "flash: openocd not found (apt-get install openocd)"
+      COMMAND ${CMAKE_COMMAND} -E false
+      VERBATIM)
+  endif()
 endif()
