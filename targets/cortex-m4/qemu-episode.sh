@@ -8,6 +8,8 @@
 # cycles: armsim ends a trial on a status frame, whose phase depends on when the firmware's
 # first status reached it, i.e. on wall time). Fails when either trial fails or they differ more.
 # Paced by the SYNC frames armsim sends: one control cycle per SYNC, whatever the wall time.
+# Prints the firmware's stack high-water mark after the trial (stack-high-water.py, through
+# QEMU's monitor).
 #   qemu-episode.sh QEMU FIRMWARE.elf BTDMP [armsim args: --scenario O1 --model m.json ...]
 set -euo pipefail
 qemu=$1 elf=$2 btdmp=$3
@@ -19,7 +21,7 @@ cleanup() {
   rm -rf "$dir"
 }
 trap cleanup EXIT
-"$qemu" -M mps2-an386 -nographic -monitor none \
+"$qemu" -M mps2-an386 -nographic -monitor unix:"$dir/monitor.sock",server=on,wait=off \
   -chardev socket,id=s0,path="$dir/uart0.sock",server=on,wait=off -serial chardev:s0 \
   -kernel "$elf" >"$dir/qemu.log" 2>&1 &
 qemu_pid=$!
@@ -32,6 +34,9 @@ set +e
 "$btdmp" armsim --slcan "$dir/uart0.sock" --log "$dir/firmware.log" "$@"
 status=$?
 set -e
+# The painted stack after the episode (the node's frame handling and the control cycle).
+python3 "$(dirname "$0")/stack-high-water.py" arm-none-eabi-nm "$elf" "$dir/monitor.sock" ||
+  echo "qemu-episode: could not read the stack high-water mark" >&2
 kill "$qemu_pid" 2>/dev/null || true
 wait "$qemu_pid" 2>/dev/null || true
 qemu_pid=""

@@ -21,12 +21,12 @@ constinit can::Node node{};
 constinit can::Outbox outbox{};
 fw::PortStatus last_status{};
 
+// A frame the port cannot take is counted (TxOverflow adds no frame; were it to, the loop would
+// send it too). No Outbox on the stack: it is 868 bytes.
 void flush(std::uint64_t now_us) {
   for (std::uint8_t i = 0; i < outbox.count; ++i) {
-    if (!fw::port_send(outbox.frames[i])) {
-      can::Outbox events{};
-      can::node_event(node, can::NodeEvent::TxOverflow, now_us, events);
-    }
+    if (!fw::port_send(outbox.frames[i]))
+      can::node_event(node, can::NodeEvent::TxOverflow, now_us, outbox);
   }
   outbox.count = 0;
 }
