@@ -27,3 +27,4 @@ endif()
 if(CMAKE_SYSTEM_NAME STREQUAL "Linux" AND NOT CMAKE_CROSSCOMPILING)  # the SocketCAN controller
   add_subdirectory(linux)
 endif()
+add_subdirectory(cortex-m4)  # firmware: cross build, or its QEMU tests from a host build
