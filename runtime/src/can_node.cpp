@@ -17,7 +17,11 @@ constexpr std::uint8_t kErrorRegisterGeneric = 0x01;
 constexpr std::uint8_t kErrorRegisterCommunication = 0x10;
 
 void push(Outbox& out, const Frame& frame) {
-  if (out.count < Outbox::kCapacity) out.frames[out.count++] = frame;
+  if (out.count < Outbox::kCapacity) {
+    out.frames[out.count++] = frame;
+  } else if (out.dropped < 255) {
+    ++out.dropped;
+  }
 }
 
 void push(Outbox& out, const FrameSet& set) {

@@ -62,6 +62,7 @@ struct Rig {
   }
 
   void read(const Outbox& out) {
+    REQUIRE(out.dropped == 0);  // no call makes more frames than an Outbox holds
     for (std::uint8_t i = 0; i < out.count; ++i) read(out.frames[i]);
   }
 
@@ -223,10 +224,10 @@ TEST_CASE("on each SYNC the node sends the setpoint a directly stepped controlle
   }
 }
 
-TEST_CASE(
-    "a feedback blackout holds within the watchdog, brakes within the limits, and resumes "
-    "only after ResetFault") {
-  Rig rig;
+namespace {
+
+void check_blackout(Bus bus) {
+  Rig rig(bus);
   rig.cycle();
   rig.start();
   for (int k = 0; k < 1200; ++k) rig.cycle();  // under way
@@ -266,6 +267,15 @@ TEST_CASE(
   for (int k = 0; k < 20; ++k) rig.cycle();
   CHECK(rig.node.state == RunState::Running);
   CHECK(rig.node.last.fault == Fault::None);
+}
+
+}  // namespace
+
+TEST_CASE(
+    "a feedback blackout holds within the watchdog, brakes within the limits, and resumes "
+    "only after ResetFault") {
+  check_blackout(Bus::Fd);
+  check_blackout(Bus::Classic);  // the fullest outbox: four setpoint frames, an EMCY, a status
 }
 
 TEST_CASE("an e-stop out of sequence still stops; its reset leaves the arm holding until a start") {

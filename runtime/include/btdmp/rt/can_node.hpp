@@ -66,12 +66,16 @@ enum class NodeEvent : std::uint8_t {
   DeadlineMiss,  // free-running: a period was missed; counted, saturating in the status
 };
 
-// The frames one call produces: at most one setpoint (4 classic frames), one status (3), a
-// heartbeat and an EMCY.
+// The frames one call produces. The most any call makes is 8: a classic setpoint (4 frames), an
+// EMCY and a status (3); a command that raises a fault makes an EMCY and two statuses (7); a poll
+// makes a boot-up and a heartbeat, then an EMCY and a status (6). A target sends them, then
+// resets `count`. `dropped` counts frames that found it full (none, unless a target calls twice
+// without sending: tests/can/test_can_node.cpp checks every call).
 struct Outbox {
-  static constexpr std::uint8_t kCapacity = 12;
+  static constexpr std::uint8_t kCapacity = 8;
   Frame frames[kCapacity];
-  std::uint8_t count;
+  std::uint8_t count = 0;
+  std::uint8_t dropped = 0;
 };
 
 struct NodeCounters {
