@@ -223,6 +223,22 @@ void add_dot(const BtNode& n, const ActionTable& actions, std::size_t& next, std
   }
 }
 
+// Written only when some guard is on, so that a model without guards exports as before.
+void add_guards(tinyxml2::XMLDocument& doc, tinyxml2::XMLElement& top, const RuntimeGuards& g) {
+  if (g == RuntimeGuards{}) {
+    return;
+  }
+  tinyxml2::XMLElement* e = doc.NewElement("BtdmpRuntime");
+  e->SetAttribute("max_repeats", static_cast<unsigned>(g.max_repeats));
+  for (const auto& [feature, us] : g.debounce_us) {
+    tinyxml2::XMLElement* d = doc.NewElement("Debounce");
+    d->SetAttribute("feature", feature.c_str());
+    d->SetAttribute("us", static_cast<unsigned>(us));
+    e->InsertEndChild(d);
+  }
+  top.InsertEndChild(e);
+}
+
 }  // namespace
 
 std::string condition_text(const BtNode& c) {
@@ -243,7 +259,8 @@ std::string render_text(const BtNode& root, const ActionTable& actions) {
   return out;
 }
 
-std::string to_btcpp_xml(const BtNode& root, const std::string& tree_id) {
+std::string to_btcpp_xml(const BtNode& root, const std::string& tree_id,
+                         const RuntimeGuards& guards) {
   tinyxml2::XMLDocument doc;
   doc.InsertEndChild(doc.NewDeclaration());
   tinyxml2::XMLElement* top = doc.NewElement("root");
@@ -254,6 +271,7 @@ std::string to_btcpp_xml(const BtNode& root, const std::string& tree_id) {
   tree->SetAttribute("ID", tree_id.c_str());
   top->InsertEndChild(tree);
   add_xml(doc, *tree, root);
+  add_guards(doc, *top, guards);
 
   tinyxml2::XMLElement* model = doc.NewElement("TreeNodesModel");
   const Port feature{"feature", "std::string", "feature name (model.json \"features\")"};

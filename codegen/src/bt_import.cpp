@@ -16,6 +16,7 @@
 #include <tinyxml2.h>
 
 #include "btdmp/gen/tables.hpp"
+#include "btdmp/rt/model.hpp"  // kMaxDebounceUs
 
 namespace btdmp::gen {
 
@@ -110,6 +111,8 @@ class Importer {
     const XMLElement* main = read_root(doc);
     std::vector<std::string> stack{main_id_};
     result_.model.bt = read_tree(*main, 1, stack);
+    // After the tree: a debounce may name a feature the tree's conditions added.
+    if (runtime_ != nullptr) result_.model.runtime = read_runtime(*runtime_);
     check_with_codegen();
     return std::move(result_);
   }
@@ -144,8 +147,12 @@ class Importer {
       const std::string name = e->Name();
       if (name == "BehaviorTree") {
         read_behavior_tree(*e);
+      } else if (name == "BtdmpRuntime") {
+        if (runtime_ != nullptr) fail(*e, "a second <BtdmpRuntime> (at most one)");
+        runtime_ = e;
       } else if (name != "TreeNodesModel") {
-        fail(*e, "unexpected <" + name + "> in root (expected BehaviorTree or TreeNodesModel)");
+        fail(*e, "unexpected <" + name +
+                     "> in root (expected BehaviorTree, TreeNodesModel or BtdmpRuntime)");
       }
     }
     if (trees_.empty()) fail(*root, "no BehaviorTree in the document");
@@ -240,15 +247,46 @@ class Importer {
   }
 
   std::uint32_t integer_port(const XMLElement& e, const char* port, const std::string& label,
-                             std::uint32_t min) const {
+                             std::uint32_t min, std::uint32_t max = 4294967295u) const {
     const std::string_view v = required(e, port, label);
     std::uint32_t x = 0;
     const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-    if (ec != std::errc() || end != v.data() + v.size() || x < min) {
+    if (ec != std::errc() || end != v.data() + v.size() || x < min || x > max) {
       fail(e, std::string("port '") + port + "' on " + label + " is \"" + std::string(v) +
-                  "\", expected an integer in " + std::to_string(min) + "..4294967295");
+                  "\", expected an integer in " + std::to_string(min) + ".." + std::to_string(max));
     }
     return x;
+  }
+
+  // <BtdmpRuntime max_repeats="N"> with <Debounce feature="F" us="T"/> children: the model's
+  // runtime guards, all of them (a feature without a Debounce gets none; max_repeats absent is
+  // 0, no limit). docs/bt-semantics.md, "Runtime guards in the XML".
+  learn::RuntimeGuards read_runtime(const XMLElement& e) const {
+    const std::string label = "BtdmpRuntime";
+    check_ports(e, label, {"max_repeats"});
+    check_no_text(e, label);
+    learn::RuntimeGuards g;
+    if (e.Attribute("max_repeats") != nullptr) {
+      g.max_repeats = static_cast<std::uint16_t>(integer_port(e, "max_repeats", label, 0, 65535));
+    }
+    for (const XMLElement* d = e.FirstChildElement(); d; d = d->NextSiblingElement()) {
+      if (std::strcmp(d->Name(), "Debounce") != 0) {
+        fail(*d, std::string("unexpected <") + d->Name() + "> in BtdmpRuntime (expected Debounce)");
+      }
+      check_ports(*d, "Debounce", {"feature", "us"});
+      check_no_text(*d, "Debounce");
+      if (d->FirstChildElement() != nullptr) fail(*d, "a Debounce has no children");
+      const std::string feature = required(*d, "feature", "Debounce");
+      const auto& features = result_.model.features;
+      if (std::find(features.begin(), features.end(), feature) == features.end()) {
+        fail(*d, "Debounce names unknown feature '" + feature + "'" + feature_hint());
+      }
+      const std::uint32_t us = integer_port(*d, "us", "Debounce", 0, rt::kMaxDebounceUs);
+      if (!g.debounce_us.emplace(feature, us).second) {
+        fail(*d, "a second Debounce for feature '" + feature + "'");
+      }
+    }
+    return g;
   }
 
   double number_port(const XMLElement& e, const char* port, const std::string& label) const {
@@ -489,6 +527,7 @@ class Importer {
   const std::vector<DmpSource>& others_;
   ImportOptions options_;
   std::map<std::string, const XMLElement*> trees_;
+  const XMLElement* runtime_ = nullptr;  // <BtdmpRuntime>, when the document has one
   std::string main_id_;
   std::size_t node_count_ = 0;
   ImportResult result_;

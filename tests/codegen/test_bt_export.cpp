@@ -200,3 +200,27 @@ TEST_CASE("DOT: one node statement per node, one edge per child", "[bt_export]")
   CHECK(count(dot, "a_s0 N=30") == 1);
   CHECK(condition_text(cond("x", CompareOp::Greater, 1.25)) == "x > 1.25");
 }
+
+// The guards element as docs/bt-semantics.md shows it, between the tree and the node model;
+// absent when every guard is off, so such an export is the text above.
+TEST_CASE("BT.CPP v4 XML: the runtime guards as a BtdmpRuntime root child", "[bt_export]") {
+  const BtNode t = with(BtKind::ReactiveSequence, {cond("S0"), act("O1_t0")});
+  RuntimeGuards g;
+  g.max_repeats = 5;
+  g.debounce_us = {{"S1", 33000}, {"S0", 66000}};
+  const std::string xml = to_btcpp_xml(t, "MainTree", g);
+  const std::string want =
+      "    </BehaviorTree>\n"
+      "    <BtdmpRuntime max_repeats=\"5\">\n"
+      "        <Debounce feature=\"S0\" us=\"66000\"/>\n"
+      "        <Debounce feature=\"S1\" us=\"33000\"/>\n"
+      "    </BtdmpRuntime>\n"
+      "    <TreeNodesModel>\n";
+  CHECK(xml.find(want) != std::string::npos);
+  CHECK(to_btcpp_xml(t, "MainTree", {}) == to_btcpp_xml(t));
+  CHECK(to_btcpp_xml(t).find("BtdmpRuntime") == std::string::npos);
+  RuntimeGuards only_repeats;
+  only_repeats.max_repeats = 3;
+  CHECK(to_btcpp_xml(t, "MainTree", only_repeats).find("<BtdmpRuntime max_repeats=\"3\"/>") !=
+        std::string::npos);
+}

@@ -3,12 +3,14 @@
 // malformed case of the regression corpus (bad_xml/, bad_model/) fails with its one-line message.
 #include <algorithm>
 #include <filesystem>
+#include <random>
 
 #include <catch2/catch.hpp>
 
 #include "btdmp/gen/bt_export.hpp"
 #include "btdmp/gen/bt_import.hpp"
 #include "btdmp/gen/tables.hpp"
+#include "btdmp/rt/model.hpp"
 #include "codegen_fixtures.hpp"
 
 namespace {
@@ -57,6 +59,72 @@ TEST_CASE("import: export -> import gives the same tree") {
   odd.bt->children[1].children[0].threshold = 0.1 + 0.2;
   odd.bt->children[2].children[1].name = "\xc3\xa9tape";
   check_round_trip(odd);
+}
+
+TEST_CASE("import: the runtime guards round-trip through the XML, for random values") {
+  const learn::LearnedModel m = base();  // features carrying, shovel_empty
+  std::mt19937 rng(14);
+  std::uniform_int_distribution<std::uint32_t> us(0, rt::kMaxDebounceUs);
+  std::uniform_int_distribution<unsigned> repeats(0, 65535);
+  std::bernoulli_distribution has(0.5);
+  for (int trial = 0; trial < 200; ++trial) {
+    learn::RuntimeGuards g;
+    g.max_repeats = static_cast<std::uint16_t>(trial % 10 == 0 ? 0 : repeats(rng));
+    for (const std::string& f : m.features) {
+      if (has(rng)) g.debounce_us[f] = trial % 7 == 0 ? rt::kMaxDebounceUs : us(rng);
+    }
+    const std::string xml = learn::to_btcpp_xml(*m.bt, "MainTree", g);
+    // Onto a model without guards: what comes back is the XML's alone.
+    learn::LearnedModel cleared = m;
+    cleared.runtime = {};
+    const gen::ImportResult r = gen::import_bt(cleared, xml, "exported.xml");
+    INFO(xml);
+    CHECK(r.model.runtime.max_repeats == g.max_repeats);
+    CHECK(r.model.runtime.debounce_us == g.debounce_us);
+    std::string where;
+    CHECK(test::same_tree(*m.bt, *r.model.bt, where));
+  }
+}
+
+TEST_CASE("import: a hand-written BtdmpRuntime element, and a document without one") {
+  // Written by hand, not by the exporter: the form docs/bt-semantics.md shows.
+  const std::string xml =
+      "<?xml version=\"1.0\"?>\n"
+      "<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\">\n"
+      " <BehaviorTree ID=\"Main\">\n"
+      "  <ReactiveSequence>\n"
+      "   <IsTrue feature=\"carrying\"/>\n"
+      "   <DMP dmp=\"scoop\"/>\n"
+      "  </ReactiveSequence>\n"
+      " </BehaviorTree>\n"
+      " <BtdmpRuntime max_repeats=\"5\">\n"
+      "  <Debounce feature=\"shovel_empty\" us=\"66000\"/>\n"
+      "  <Debounce feature=\"carrying\" us=\"0\"/>\n"
+      " </BtdmpRuntime>\n"
+      "</root>\n";
+  learn::LearnedModel b = base();
+  b.runtime.debounce_us = {{"carrying", 123}};  // replaced, not merged
+  b.runtime.max_repeats = 9;
+  const gen::ImportResult r = gen::import_bt(b, xml, "hand.xml");
+  const std::map<std::string, std::uint32_t> want{{"carrying", 0}, {"shovel_empty", 66000}};
+  CHECK(r.model.runtime.debounce_us == want);
+  CHECK(r.model.runtime.max_repeats == 5);
+  // The codegen tables get them: one debounce per feature index, in the model's feature order.
+  const gen::Tables t = gen::flatten(r.model);
+  CHECK(t.debounce_us == std::vector<std::uint32_t>{0, 66000});
+  CHECK(t.max_repeats == 5);
+
+  // Without the element the base model's guards stay (hand-written trees predate it).
+  std::string bare = xml;
+  const std::size_t from = bare.find(" <BtdmpRuntime");
+  bare.erase(from, bare.find("</root>") - from);
+  const gen::ImportResult kept = gen::import_bt(b, bare, "bare.xml");
+  CHECK(kept.model.runtime == b.runtime);
+
+  // max_repeats absent means 0 (no limit); an empty element turns every guard off.
+  std::string off = bare;
+  off.insert(off.find("</root>"), " <BtdmpRuntime/>\n");
+  CHECK(gen::import_bt(b, off, "off.xml").model.runtime == learn::RuntimeGuards{});
 }
 
 TEST_CASE("import: the recovery branch of the editing example, with a DMP of another model") {

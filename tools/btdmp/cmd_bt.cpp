@@ -74,7 +74,8 @@ void write_text(const std::string& path, const std::string& text) {
 struct LoadedTree {
   learn::BtNode tree;
   std::string goal_label = learn::kDefaultGoalLabel;
-  learn::ActionTable actions;  // known DMP chains (model.json only)
+  learn::ActionTable actions;   // known DMP chains (model.json only)
+  learn::RuntimeGuards guards;  // debounce and max_repeats (model.json only)
 };
 
 LoadedTree load_tree(const std::string& path) {
@@ -96,6 +97,7 @@ LoadedTree load_tree(const std::string& path) {
     }
     out.tree = *m.bt;
     out.actions = learn::action_table(m);
+    out.guards = m.runtime;
     return out;
   }
   try {
@@ -246,7 +248,8 @@ void run_show(const std::string& path) {
 
 void run_export(const std::string& path, const std::string& format, const std::string& out) {
   const LoadedTree t = load_tree(path);
-  write_text(out, format == "dot" ? learn::to_dot(t.tree, t.actions) : learn::to_btcpp_xml(t.tree));
+  write_text(out, format == "dot" ? learn::to_dot(t.tree, t.actions)
+                                  : learn::to_btcpp_xml(t.tree, "MainTree", t.guards));
 }
 
 // --- merge -----------------------------------------------------------------------------------

@@ -29,7 +29,12 @@ std::string render_text(const BtNode& root, const ActionTable& actions = {});
 //   <LessEq feature="F" threshold="T"/>, <Greater feature="F" threshold="T"/>
 // Parallel gets success_count and failure_count (= N - M + 1), RetryUntilSuccessful
 // num_attempts, Timeout msec. Thresholds are written in shortest round-trip form.
-std::string to_btcpp_xml(const BtNode& root, const std::string& tree_id = "MainTree");
+// With guards that are not all off (a debounce entry or max_repeats != 0), the runtime's guards
+// follow the BehaviorTree as a root child of their own, which BT.CPP 4 ignores (it reads only
+// the root's include, BehaviorTree and TreeNodesModel children) and bt_import reads back:
+//   <BtdmpRuntime max_repeats="5"><Debounce feature="S1" us="66000"/></BtdmpRuntime>
+std::string to_btcpp_xml(const BtNode& root, const std::string& tree_id = "MainTree",
+                         const RuntimeGuards& guards = {});
 
 // A top-down digraph: composites as boxes with their marker, conditions as ellipses, actions as
 // filled boxes (with their DMP chain when known).
