@@ -6,6 +6,7 @@ set(BTDMP_LEARN_DMP_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/dtw.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/dmp_fit.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/grid.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/smooth.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/learn.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/model.cpp
 )

@@ -73,12 +73,16 @@ LearnSettings settings_of(const LearnOptions& o) {
   s.score_points = o.grid.score_points;
   s.min_condition_samples = o.demo.min_condition_samples;
   s.min_condition_seconds = o.demo.min_condition_seconds;
+  s.smooth = o.smooth.enabled;
   return s;
 }
 
 // Per feature over all demos: flicker removed, and the debounce proposed for the runtime: one
 // sample period longer than the longest flicker seen (so that it is filtered out), at most half
-// the shortest genuine run (so that no genuine change is); 0 when no flicker was seen.
+// the shortest genuine run (so that no genuine change is). A feature with no flicker seen takes
+// the longest proposal of the features that flickered: they come from the same perception, and a
+// few hundred frames without a flip of one feature are no evidence that it never flips (at 1 %
+// per frame, 350 frames pass without one 3 % of the time). 0 when no feature flickered.
 std::vector<ConditionReport> condition_reports(const std::vector<std::string>& features,
                                                const std::vector<ConditionCleaning>& cleanings) {
   std::vector<ConditionReport> out;
@@ -103,11 +107,19 @@ std::vector<ConditionReport> condition_reports(const std::vector<std::string>& f
         r.shortest_run_seconds = shortest;
       }
     }
+    out.push_back(std::move(r));
+  }
+  double shared = 0;
+  for (const ConditionReport& r : out) shared = std::max(shared, r.proposed_debounce_seconds);
+  for (ConditionReport& r : out) {
+    if (r.flickers == 0 && shared > 0) {
+      r.proposed_debounce_seconds = shared;
+      r.debounce_shared = true;
+    }
     if (r.shortest_run_seconds > 0) {
       r.proposed_debounce_seconds =
           std::min(r.proposed_debounce_seconds, 0.5 * r.shortest_run_seconds);
     }
-    out.push_back(std::move(r));
   }
   return out;
 }
@@ -131,6 +143,15 @@ RuntimeGuards runtime_guards(const std::vector<ConditionReport>& conditions,
   return g;
 }
 
+double trajectory_noise_floor(const PoseSeries& series, const GridOptions& grid, std::size_t begin,
+                              std::size_t end) {
+  // A short trajectory holds too few third differences for a median: it takes the floor of
+  // the whole recording (the tracker's noise does not change within one).
+  const bool short_one = end - begin + 1 < kMinNoiseSamples;
+  return short_one ? estimate_noise_floor(series, grid.orientation_weight).floor
+                   : estimate_noise_floor(series, grid.orientation_weight, begin, end).floor;
+}
+
 double segment_threshold(const SegmentOptions& segment, double noise_floor) {
   const double noise = segment.noise_factor * noise_floor;
   return std::sqrt(segment.epsilon * segment.epsilon + noise * noise);
@@ -150,14 +171,7 @@ SegmentationResult segment_trajectory(const PoseSeries& series, const GridOption
   }
   const auto started = std::chrono::steady_clock::now();
   SegmentationResult out;
-  if (seg.noise_factor > 0) {
-    // A short trajectory holds too few third differences for a median: it takes the floor of
-    // the whole recording (the tracker's noise does not change within one).
-    const bool short_one = end - begin + 1 < kMinNoiseSamples;
-    out.noise_floor = short_one
-                          ? estimate_noise_floor(series, grid.orientation_weight).floor
-                          : estimate_noise_floor(series, grid.orientation_weight, begin, end).floor;
-  }
+  if (seg.noise_factor > 0) out.noise_floor = trajectory_noise_floor(series, grid, begin, end);
   out.threshold = segment_threshold(seg, out.noise_floor);
   std::size_t first = begin, last = end;
   for (;;) {
@@ -216,7 +230,12 @@ LearnedModel learn_model(const std::vector<Demo>& demos, const LearnOptions& opt
     // The whole demo is what the trajectories are segmented in: derivative stencils reach across
     // condition changes. Non-uniform sample times are resampled, as many samples, once.
     const bool resampled = is_nonuniform(demo.pose);
-    const PoseSeries pose = resampled ? resample_uniform(demo.pose) : demo.pose;
+    const PoseSeries recorded = resampled ? resample_uniform(demo.pose) : demo.pose;
+    // The DMPs are fitted to, and scored against, the motion without the tracker's noise: a DMP
+    // that follows the noise of one recording replays it in every trial.
+    const SmoothChoice smoothing =
+        choose_smoothing(recorded, options.grid.orientation_weight, options.smooth);
+    const PoseSeries pose = smooth_pose(recorded, smoothing.half_window);
     for (const Trajectory& tr : trajectories[di]) {
       LearnProgress p{index, total, demo.source, nullptr};
       if (progress) progress(p);
@@ -226,6 +245,7 @@ LearnedModel learn_model(const std::vector<Demo>& demos, const LearnOptions& opt
       rep.first = tr.first;
       rep.last = tr.last;
       rep.resampled = resampled;
+      rep.smoothing_half_window = smoothing.half_window;
       SegmentationResult seg = segment_trajectory(
           pose, options.grid, options.segment,
           [&](const Attempt& a) {
@@ -256,7 +276,12 @@ LearnedModel learn_model(const std::vector<Demo>& demos, const LearnOptions& opt
         model.dmps.push_back(std::move(e));
       }
       rep.attempts = std::move(seg.attempts);
-      rep.noise_floor = seg.noise_floor;
+      // The recording's noise is what the report shows; the threshold was set from what is left
+      // of it after smoothing, as that is the series the DTW compares with.
+      rep.noise_floor = smoothing.half_window > 0
+                            ? trajectory_noise_floor(recorded, options.grid, tr.first, tr.last)
+                            : seg.noise_floor;
+      rep.smoothed_noise_floor = seg.noise_floor;
       rep.threshold = seg.threshold;
       rep.seconds = seg.seconds;
       model.report.trajectories.push_back(std::move(rep));

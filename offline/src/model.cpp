@@ -93,7 +93,8 @@ json settings_to_json(const LearnSettings& s) {
           {"noise_factor", s.noise_factor},
           {"score_points", s.score_points},
           {"min_condition_samples", s.min_condition_samples},
-          {"min_condition_seconds", s.min_condition_seconds}};
+          {"min_condition_seconds", s.min_condition_seconds},
+          {"smooth", s.smooth}};
 }
 
 json report_to_json(const LearnReport& r) {
@@ -121,6 +122,8 @@ json report_to_json(const LearnReport& r) {
                             {"resampled", t.resampled},
                             {"noise_floor", t.noise_floor},
                             {"threshold", t.threshold},
+                            {"smoothing_half_window", t.smoothing_half_window},
+                            {"smoothed_noise_floor", t.smoothed_noise_floor},
                             {"seconds", t.seconds}});
   }
   json j = {{"settings", settings_to_json(r.settings)},
@@ -161,7 +164,8 @@ json conditions_to_json(const std::vector<ConditionReport>& conditions) {
                    {"flicker_samples", c.flicker_samples},
                    {"longest_flicker_seconds", c.longest_flicker_seconds},
                    {"shortest_run_seconds", c.shortest_run_seconds},
-                   {"proposed_debounce_seconds", c.proposed_debounce_seconds}});
+                   {"proposed_debounce_seconds", c.proposed_debounce_seconds},
+                   {"debounce_shared", c.debounce_shared}});
   }
   return out;
 }
@@ -353,6 +357,7 @@ std::vector<ConditionReport> read_conditions(const In& in) {
     r.longest_flicker_seconds = c["longest_flicker_seconds"].number();
     r.shortest_run_seconds = c["shortest_run_seconds"].number();
     r.proposed_debounce_seconds = c["proposed_debounce_seconds"].number();
+    if (c.has("debounce_shared")) r.debounce_shared = c["debounce_shared"].boolean();
     out.push_back(std::move(r));
   }
   return out;
@@ -378,6 +383,7 @@ LearnReport read_report(const In& in) {
   r.settings.threads = static_cast<unsigned>(s["threads"].index());
   if (s.has("noise_factor")) r.settings.noise_factor = s["noise_factor"].number();
   if (s.has("score_points")) r.settings.score_points = s["score_points"].index();
+  if (s.has("smooth")) r.settings.smooth = s["smooth"].boolean();
   if (s.has("min_condition_samples")) {
     r.settings.min_condition_samples = s["min_condition_samples"].index();
   }
@@ -413,6 +419,10 @@ LearnReport read_report(const In& in) {
     tr.resampled = t["resampled"].boolean();
     if (t.has("noise_floor")) tr.noise_floor = t["noise_floor"].number();
     if (t.has("threshold")) tr.threshold = t["threshold"].number();
+    if (t.has("smoothed_noise_floor")) tr.smoothed_noise_floor = t["smoothed_noise_floor"].number();
+    if (t.has("smoothing_half_window")) {
+      tr.smoothing_half_window = static_cast<int>(t["smoothing_half_window"].index());
+    }
     tr.seconds = t["seconds"].number();
     r.trajectories.push_back(std::move(tr));
   }

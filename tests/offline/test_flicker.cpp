@@ -223,6 +223,31 @@ TEST_CASE("guards: the proposed debounce in microseconds, rounded up and capped"
   CHECK(off.max_repeats == 2);
 }
 
+TEST_CASE("guards: a feature that never flickered takes the other features' debounce") {
+  // 10 Hz. S: a 2-sample flicker at 10-11, then a genuine change at 22 (its proposal by hand:
+  // 0.2 + 0.1 = 0.3 s). U: one genuine change at 30, no flicker seen: it is read by the same
+  // perception, so it gets S's 0.3 s too, and the report says so.
+  std::ostringstream text;
+  text << "t,x,S,U\n";
+  for (int k = 0; k < 42; ++k) {
+    const int sv = (k == 10 || k == 11 || k >= 22) ? 1 : 0;
+    text << k * 0.1 << ',' << k << ',' << sv << ',' << (k >= 30 ? 1 : 0) << '\n';
+  }
+  std::istringstream in(text.str());
+  DemoOptions o;
+  o.min_samples = 3;
+  const Demo d = parse_demo(in, "two.csv", o);
+  const LearnedModel m = learn_model({d}, fast_options());
+  REQUIRE(m.report.conditions.size() == 2);
+  CHECK(m.report.conditions[0].proposed_debounce_seconds == Approx(0.3));
+  CHECK(!m.report.conditions[0].debounce_shared);
+  CHECK(m.report.conditions[1].flickers == 0);
+  CHECK(m.report.conditions[1].proposed_debounce_seconds == Approx(0.3));
+  CHECK(m.report.conditions[1].debounce_shared);
+  CHECK(m.runtime.debounce_us ==
+        std::map<std::string, std::uint32_t>{{"S", 300000}, {"U", 300000}});
+}
+
 TEST_CASE("guards: learn writes the proposed debounce into model.json's runtime section") {
   // 10 Hz; a 2-sample flicker at 10-11 inside a run of 0, then a genuine change to 1. By hand:
   // longest flicker 0.2 s, proposal 0.2 + 0.1 = 0.3 s (no inner run bounds it) = 300000 us.

@@ -107,6 +107,7 @@ TEST_CASE("model: a chained rollout starts each DMP where the previous one ended
   LearnOptions o = small_grid();
   o.segment.epsilon = 0.0008;  // tight, and the bare epsilon: several segments per trajectory
   o.segment.noise_factor = 0;
+  o.smooth.enabled = false;  // the synthetic demo's noise is what splits it here
   const LearnedModel m = learn_model({demo}, o);
   const ActionChain& chain = m.actions.front();
   REQUIRE(chain.dmps.size() >= 2);
@@ -262,26 +263,39 @@ TEST_CASE("model: the learner's decisions are in the report, and older files sti
   CHECK(c.proposed_debounce_seconds == Approx(2.0 / 30));  // one period above the flicker
   for (const TrajectoryReport& t : m.report.trajectories) {
     CHECK(t.noise_floor > 0);
-    CHECK(t.threshold == Approx(segment_threshold(SegmentOptions{}, t.noise_floor)));
+    // The threshold comes from the floor of the series fitted, which smoothing has lowered.
+    CHECK(t.smoothing_half_window >= 2);
+    CHECK(t.smoothed_noise_floor > 0);
+    CHECK(t.smoothed_noise_floor < t.noise_floor);
+    CHECK(t.threshold == Approx(segment_threshold(SegmentOptions{}, t.smoothed_noise_floor)));
   }
   const nlohmann::json j = model_to_json(m);
   CHECK(model_to_json(model_from_json(j)) == j);
 
   // A model.json written before these fields: none of them, and it loads with zeros.
   nlohmann::json old = j;
+  {
+    nlohmann::json no_shared = j;
+    for (auto& x : no_shared["report"]["conditions"]) x.erase("debounce_shared");
+    CHECK(!model_from_json(no_shared).report.conditions.at(0).debounce_shared);
+  }
   old["report"].erase("conditions");
-  for (const char* k :
-       {"noise_factor", "score_points", "min_condition_samples", "min_condition_seconds"}) {
+  for (const char* k : {"noise_factor", "score_points", "min_condition_samples",
+                        "min_condition_seconds", "smooth"}) {
     old["report"]["settings"].erase(k);
   }
   for (auto& t : old["report"]["trajectories"]) {
     t.erase("noise_floor");
     t.erase("threshold");
+    t.erase("smoothing_half_window");
+    t.erase("smoothed_noise_floor");
   }
   const LearnedModel o = model_from_json(old);
   CHECK(o.report.conditions.empty());
   CHECK(o.report.settings.noise_factor == 0.0);
   CHECK(o.report.settings.min_condition_samples == 0);
   CHECK(o.report.trajectories.at(0).noise_floor == 0.0);
+  CHECK(o.report.trajectories.at(0).smoothing_half_window == 0);
+  CHECK(!o.report.settings.smooth);
   CHECK(o.dmps.size() == m.dmps.size());
 }

@@ -112,10 +112,12 @@ TEST_CASE("noise: a teacher demo at 3 mm / 0.03 rad keeps the DMP count of 1 mm 
     CHECK(ratio < 3.6);
   }
   if (scenario == std::string("O1")) {
-    // The bare epsilon of 3 mm (the paper's rule) is below the noisy demo's floor: it splits
-    // on noise. This is what the noise-aware threshold prevents.
+    // The bare epsilon of 3 mm (the paper's rule) is below the noisy demo's floor: fitted to the
+    // recorded samples (no smoothing), it splits on noise. This is what the noise-aware threshold
+    // prevents (smoothing alone prevents it too: the smoothed series' floor is below epsilon).
     LearnOptions bare;
     bare.segment.noise_factor = 0;
+    bare.smooth.enabled = false;
     const std::vector<std::size_t> nc = dmp_counts(learn_model({noisy}, bare));
     std::size_t total_bare = 0, total_aware = 0;
     for (std::size_t i = 0; i < nc.size(); ++i) total_bare += nc[i], total_aware += nb[i];

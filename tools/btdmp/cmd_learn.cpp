@@ -163,6 +163,7 @@ struct LearnArgs {
   std::size_t min_condition_samples = learn::DemoOptions{}.min_condition_samples;
   double min_condition_time = 0;
   bool no_debounce = false;
+  bool no_smooth = false;
   unsigned max_repeats = learn::GuardOptions{}.max_repeats;
   GridArgs grid;
 };
@@ -173,9 +174,10 @@ void print_conditions(const learn::LearnedModel& m) {
     char buf[256];
     std::snprintf(buf, sizeof buf,
                   "condition %s: %zu flicker%s removed (%zu samples, longest %.3f s); "
-                  "proposed debounce %.3f s\n",
+                  "proposed debounce %.3f s%s\n",
                   c.feature.c_str(), c.flickers, c.flickers == 1 ? "" : "s", c.flicker_samples,
-                  c.longest_flicker_seconds, c.proposed_debounce_seconds);
+                  c.longest_flicker_seconds, c.proposed_debounce_seconds,
+                  c.debounce_shared ? " (the other features', none of its own seen)" : "");
     std::cout << buf;
   }
 }
@@ -226,6 +228,7 @@ void run_learn(const LearnArgs& a) {
   o.demo.min_condition_samples = a.min_condition_samples;
   o.demo.min_condition_seconds = a.min_condition_time;
   o.guards.debounce = !a.no_debounce;
+  o.smooth.enabled = !a.no_smooth;
   o.guards.max_repeats = static_cast<std::uint16_t>(a.max_repeats);
   ProgressBar bar;
   const learn::LearnedModel m =
@@ -246,8 +249,9 @@ void run_learn(const LearnArgs& a) {
       std::cout << buf;
     }
     char buf[128];
-    std::snprintf(buf, sizeof buf, "), noise floor %.3f mm, threshold %.3f mm, %.2f s",
-                  1e3 * t.noise_floor, 1e3 * t.threshold, t.seconds);
+    std::snprintf(buf, sizeof buf,
+                  "), smoothed h=%d, noise floor %.3f mm, threshold %.3f mm, %.2f s",
+                  t.smoothing_half_window, 1e3 * t.noise_floor, 1e3 * t.threshold, t.seconds);
     std::cout << buf << "\n";
   }
   print_conditions(m);
@@ -364,6 +368,8 @@ void add_learn_commands(CLI::App& app, Result& /*result*/) {
       ->add_option("--min-condition-time", learn_args->min_condition_time,
                    "the same in seconds (over the median sample period); overrides the count")
       ->check(CLI::NonNegativeNumber);
+  learn->add_flag("--no-smooth", learn_args->no_smooth,
+                  "fit the DMPs to the recorded samples as they are (no tracker-noise smoothing)");
   learn->add_flag("--no-debounce", learn_args->no_debounce,
                   "do not write the proposed debounce into the model's runtime section");
   learn

@@ -11,6 +11,7 @@
 #include "btdmp/learn/demo.hpp"
 #include "btdmp/learn/grid.hpp"
 #include "btdmp/learn/model.hpp"
+#include "btdmp/learn/smooth.hpp"
 
 namespace btdmp::learn {
 
@@ -30,6 +31,11 @@ struct SegmentOptions {
 
 // A trajectory of fewer samples is given the noise floor of the whole series it lies in.
 inline constexpr std::size_t kMinNoiseSamples = 32;
+
+// The noise floor of samples begin..end of `series` as segment_trajectory estimates it (the whole
+// series' for a trajectory of fewer than kMinNoiseSamples samples).
+double trajectory_noise_floor(const PoseSeries& series, const GridOptions& grid, std::size_t begin,
+                              std::size_t end);
 
 // The threshold Algorithm 1 applies to a trajectory with this noise floor.
 double segment_threshold(const SegmentOptions& segment, double noise_floor);
@@ -77,6 +83,8 @@ struct LearnOptions {
   SegmentOptions segment;
   DemoOptions demo;
   GuardOptions guards;
+  // Tracker noise removed before segmenting and fitting (docs/learning.md, "Smoothing").
+  SmoothOptions smooth;
 };
 
 // The guards `options` asks for, from the condition reports of a learned model. Features

@@ -76,6 +76,12 @@ struct TrajectoryReport {
   // Optional in model.json (absent in files written before them: read as 0).
   double noise_floor = 0;  // estimated tracking noise, metres per sample (docs/learning.md)
   double threshold = 0;    // the threshold Algorithm 1 applied to dtw_per_sample
+  // Half window (samples) of the smoothing applied to the demo before segmenting and fitting
+  // (smooth.hpp; the same for every trajectory of a demo); 0 = none. Optional in model.json.
+  int smoothing_half_window = 0;
+  // The noise floor left after that smoothing, from which `threshold` was set (= noise_floor
+  // when not smoothed). Optional in model.json.
+  double smoothed_noise_floor = 0;
   double seconds = 0;
 };
 
@@ -89,6 +95,9 @@ struct ConditionReport {
   double longest_flicker_seconds = 0;    // the longest run removed
   double shortest_run_seconds = 0;       // the shortest inner run kept (0: none)
   double proposed_debounce_seconds = 0;  // 0: no flicker seen, no debounce needed
+  // No flicker of this feature seen: the proposal is the other features' (learn.cpp). Optional in
+  // model.json.
+  bool debounce_shared = false;
 };
 
 // The settings the DMP stage ran with (so a report can be reproduced).
@@ -106,6 +115,7 @@ struct LearnSettings {
   std::size_t score_points = 0;           // 0 = DTW over every sample
   std::size_t min_condition_samples = 0;  // 0 = no flicker cleaning
   double min_condition_seconds = 0;
+  bool smooth = false;  // demos smoothed before fitting (smooth.hpp); false in older files
 };
 
 // NOLINTNEXTLINE(bugprone-exception-escape): nlohmann::json's destructor is not provably nothrow
