@@ -316,3 +316,28 @@ TEST_CASE("with latency the frames before t = 0 are captures of their own, not c
   CHECK(differ > 150);
   CHECK(differ < 250);
 }
+
+// S0's back stop: 1 cm thick, 1.5 cm tall, its face at y = kS0Y + 0.045 = -0.255. A ball
+// (r = 3.35 cm) resting on the table touches the stop's top edge at a horizontal distance of
+// sqrt(r^2 - (r - 0.015)^2) = 2.79 cm from the face, i.e. its centre at y = -0.2829 or below.
+TEST_CASE("a ball start inside S0's back stop rests against it and stays in S0") {
+  const double r = scene::kBallRadius;
+  const double touch = -0.255 - std::sqrt(r * r - (r - 0.015) * (r - 0.015));
+  for (const double y : {-0.2805, -0.275}) {  // 2.4 and 7.9 mm into the stop
+    PlantConfig c = exact_config();
+    c.scene.shovel = flat_shovel(-0.6, 0.25);
+    c.scene.ball = Vec3(0.49, y, r);
+    Plant p(c);
+    INFO("start y = " << y);
+    CHECK(p.ball_position().y() == Approx(touch - 0.001).margin(1e-9));  // 1 mm clear
+    CHECK(p.ball_position().x() == Approx(0.49));
+    run(p, 1.0);
+    CHECK(p.true_features()[Feature::S0]);
+    CHECK(std::abs(p.ball_position().y() - (touch - 0.001)) < 0.003);
+  }
+  // A start clear of the stop, as every ideal-profile start (+-1 cm) is, is kept exactly.
+  PlantConfig c = exact_config();
+  c.scene.ball = Vec3(0.51, scene::kS0Y + 0.01, r);
+  const Plant p(c);
+  CHECK(p.ball_position() == c.scene.ball);
+}

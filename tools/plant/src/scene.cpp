@@ -2,6 +2,9 @@
 // (Plant::Impl, see plant_impl.hpp).
 #include <ode/ode.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <vector>
 
 #include "plant_impl.hpp"
@@ -70,17 +73,50 @@ void Plant::Impl::build_world() {
   contact_group = dJointGroupCreate(0);
 }
 
+namespace {
+
+struct BlockSpec {
+  Vec3 centre, size;
+};
+
+// S0: a U open towards -y; the back stop's face is 4.5 cm beyond the nominal ball centre.
+std::array<BlockSpec, 3> s0_blocks() {
+  const double x = scene::kStationX;
+  return {{{Vec3(x, scene::kS0Y + 0.05, 0.0075), Vec3(0.16, 0.01, 0.015)},
+           {Vec3(x - 0.077, scene::kS0Y + 0.0125, 0.0075), Vec3(0.01, 0.085, 0.015)},
+           {Vec3(x + 0.077, scene::kS0Y + 0.0125, 0.0075), Vec3(0.01, 0.085, 0.015)}}};
+}
+
+// Where a ball put down at `p` comes to rest against S0: a person cannot place it inside the
+// station's blocks, so a start that would overlap one (the realistic profile's +-2 cm reaches
+// 8 mm into the back stop, and ODE then fires the ball out of the station) is moved
+// horizontally, away from the block, until it just touches it (1 mm clear). Starts clear of
+// every block, which includes every start of the ideal profile's +-1 cm, are kept exactly.
+Vec3 clear_of_s0(Vec3 p) {
+  const double r = scene::kBallRadius;
+  for (const BlockSpec& b : s0_blocks()) {
+    const Vec3 lo = b.centre - 0.5 * b.size, hi = b.centre + 0.5 * b.size;
+    const double dz = std::max(0.0, p.z() - hi.z());
+    if (dz >= r) continue;
+    const double reach = std::sqrt(r * r - dz * dz) + 0.001;  // horizontal contact distance
+    const Vec3 near(std::clamp(p.x(), lo.x(), hi.x()), std::clamp(p.y(), lo.y(), hi.y()), p.z());
+    Vec3 away = p - near;
+    away.z() = 0;
+    const double d = away.norm();
+    if (d >= reach || d == 0.0) continue;  // clear, or centred above the block (not a start)
+    p += (reach - d) / d * away;
+  }
+  return p;
+}
+
+}  // namespace
+
 void Plant::Impl::build_stations() {
   dGeomID table = dCreatePlane(space, 0, 0, 1, 0);
   tag(table, Kind::Table, true);
 
-  // S0: a U open towards -y; the back stop's face is 4.5 cm beyond the nominal ball centre.
+  for (const BlockSpec& b : s0_blocks()) static_box(b.centre, b.size, Kind::S0Block);
   const double x = scene::kStationX;
-  static_box({x, scene::kS0Y + 0.05, 0.0075}, {0.16, 0.01, 0.015}, Kind::S0Block);
-  for (double side : {-1.0, 1.0}) {
-    static_box({x + side * 0.077, scene::kS0Y + 0.0125, 0.0075}, {0.01, 0.085, 0.015},
-               Kind::S0Block);
-  }
   // S1, S2: open bins with 5 mm walls and floor.
   for (double y : {scene::kS1Y, scene::kS2Y}) {
     const double s = scene::kBinSide, w = scene::kBinWall, h = scene::kBinHeight;
@@ -146,7 +182,7 @@ void Plant::Impl::build_ball() {
   dGeomID g = dCreateSphere(space, r);
   dGeomSetBody(g, ball);
   tag(g, Kind::Ball, false);
-  place(ball, config.scene.ball);
+  place(ball, clear_of_s0(config.scene.ball));
 }
 
 // The duck: body, head and beak spheres on one body (spheres keep the contact count low: one
