@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
     o.grid.threads = 1;
     o.segment.epsilon = 0.0005;
     o.segment.noise_factor =
-        0;  // the bare epsilon (issue 14's noise-aware default would not split)
+        0;                     // the bare epsilon (issue 14's noise-aware default would not split)
+    o.smooth.enabled = false;  // the synthetic noise is what the tight epsilon splits on
     LearnedModel m = learn_model({demo}, o);
     learn_model_bt(m);
     save_model(m, argv[1]);
