@@ -1,5 +1,5 @@
-// btdmp armsim over the in-process loopback: the real controller node (rt::can::ControllerNode over the rt
-// controller) and the ODE arm exchange frames exactly as on a bus. Checked: each scenario
+// btdmp armsim over the in-process loopback: the real controller node (rt::can::ControllerNode over
+// the rt controller) and the ODE arm exchange frames exactly as on a bus. Checked: each scenario
 // succeeds on both buses, the commanded trajectory is `btdmp sim`'s to the wire's quantisation,
 // and under injected faults (loss, blackout, corrupted CRCs) the controller holds in time,
 // reports, keeps its limits and resumes only after ResetFault.
@@ -16,6 +16,7 @@
 #include <catch2/catch.hpp>
 
 #include "btdmp/armsim/arm.hpp"
+#include "btdmp/armsim/check.hpp"
 #include "btdmp/armsim/loopback.hpp"
 #include "btdmp/learn/learn.hpp"
 
@@ -207,29 +208,6 @@ double norm3(const rt::real* v) {
 // frames: speed and acceleration (velocity difference per cycle), linear and angular, and the
 // position step. The margins are the wire's quanta: velocity 5e-5 m/s per axis, angular 5e-4
 // rad/s, position 0.5 um.
-std::vector<std::size_t> over_limits(const std::vector<can::SetpointMsg>& sp, const rt::Limits& l,
-                                     double dt) {
-  const double dv_q = 2 * 5e-5 * std::sqrt(3.0), dw_q = 2 * 5e-4 * std::sqrt(3.0);
-  std::vector<std::size_t> over;
-  for (std::size_t i = 0; i < sp.size(); ++i) {
-    bool bad = norm3(sp[i].velocity) > l.max_speed + dv_q / 2 ||
-               norm3(sp[i].angular_velocity) > l.max_angular_speed + dw_q / 2;
-    if (i > 0) {
-      rt::real dv[3], dw[3], dp[3];
-      for (int k = 0; k < 3; ++k) {
-        dv[k] = sp[i].velocity[k] - sp[i - 1].velocity[k];
-        dw[k] = sp[i].angular_velocity[k] - sp[i - 1].angular_velocity[k];
-        dp[k] = sp[i].position[k] - sp[i - 1].position[k];
-      }
-      bad = bad || norm3(dv) > l.max_acceleration * dt + dv_q ||
-            norm3(dw) > l.max_angular_acceleration * dt + dw_q ||
-            norm3(dp) > l.max_speed * dt + 2 * 0.5e-6 * std::sqrt(3.0);
-    }
-    if (bad) over.push_back(i);
-  }
-  return over;
-}
-
 bool is_feedback(const can::Frame& f) {
   return f.id == can::part_spec(can::Link{}, can::Part::FeedbackFd).id;
 }
@@ -287,7 +265,8 @@ void check_outage(bool corrupt, std::uint32_t from, std::uint32_t n) {
     CHECK(norm3(d.setpoints[k].velocity) <= norm3(d.setpoints[k - 1].velocity) + 1e-4);
   CHECK(norm3(d.setpoints[hold + 45].velocity) == 0);
   // Every step keeps the limits, the one into the hold too: the fault hold brakes.
-  const std::vector<std::size_t> over = over_limits(d.setpoints, lc.controller.limits, 0.001);
+  const std::vector<std::size_t> over =
+      armsim::limit_violations(d.setpoints, lc.controller.limits, 0.001, can::Bus::Fd);
   CHECK(over.empty());
 }
 
@@ -336,5 +315,5 @@ TEST_CASE("armsim: 10 % frame loss both ways keeps the limits and the task", "[a
   CHECK(dropped > 0);
   const Decoded d = decode(r.controller_frames, can::Link{});
   CHECK(d.emcy.empty());
-  CHECK(over_limits(d.setpoints, rt::Limits{}, 0.001).empty());
+  CHECK(armsim::limit_violations(d.setpoints, rt::Limits{}, 0.001, can::Bus::Fd).empty());
 }

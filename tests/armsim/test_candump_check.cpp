@@ -208,3 +208,21 @@ TEST_CASE("replay reproduces a loopback log's setpoints bit for bit, and finds a
     CHECK(c.first_mismatch == (bus == can::Bus::Fd ? 321 : 4 * 321 + 2));
   }
 }
+
+TEST_CASE("can-check: setpoints beyond the speed or acceleration limit are counted", "[armsim]") {
+  // 1 mm per 1 ms period is 1 m/s, under the default 1.7 m/s; 3 mm is 3 m/s, over it. A velocity
+  // step of 0.1 m/s in a period is 100 m/s^2, over the default 13 m/s^2.
+  std::vector<can::SetpointMsg> sp(5);
+  for (std::size_t i = 0; i < sp.size(); ++i) sp[i].quaternion[0] = 1;
+  sp[1].position[0] = rt::real(0.001);
+  sp[2].position[0] = rt::real(0.002);
+  sp[3].position[0] = rt::real(0.005);  // the 3 mm jump
+  sp[4].position[0] = rt::real(0.005);
+  sp[4].velocity[1] = rt::real(0.1);  // the velocity step
+  const std::vector<std::size_t> over =
+      armsim::limit_violations(sp, rt::Limits{}, 0.001, can::Bus::Fd);
+  CHECK(over == std::vector<std::size_t>{3, 4});
+  // The same motion over 2 ms periods is within both (1.5 m/s, 50 m/s^2 is still over: index 4).
+  CHECK(armsim::limit_violations(sp, rt::Limits{}, 0.002, can::Bus::Fd) ==
+        std::vector<std::size_t>{4});
+}

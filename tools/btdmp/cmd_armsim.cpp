@@ -112,11 +112,13 @@ struct LogArgs {
 
 int run_can_check(const LogArgs& a) {
   const std::vector<armsim::LogFrame> log = armsim::read_log_file(a.log);
-  const armsim::CheckReport r = armsim::check_log(log, link_of(a.bus), armsim::protocol_dbc());
+  const armsim::CheckReport r =
+      armsim::check_log(log, link_of(a.bus), armsim::protocol_dbc(), rt::Limits{}, a.period_us);
   for (const std::string& p : r.problems) std::cerr << "can-check: " << p << "\n";
   if (!r.started) std::cerr << "can-check: no Start command in the log\n";
   std::printf("frames %u\ne2e_errors %u\ninvalid_frames %u\nextra_setpoints %u\n", r.frames,
               r.e2e_errors, r.invalid_frames, r.extra_setpoints);
+  std::printf("limit_violations %u\n", r.limit_violations);
   std::printf("sync %u\nsetpoints %u\nmissing_setpoints %u\n", r.sync, r.setpoints,
               r.missing_setpoints);
   return r.ok() ? 0 : 1;
@@ -159,6 +161,8 @@ void add_log_commands(CLI::App& app, Result& result) {
   c->add_option("--bus", a->bus, "fd or classic")
       ->check(CLI::IsMember({"fd", "classic"}))
       ->capture_default_str();
+  c->add_option("--period-us", a->period_us,
+                "the controller's period, for the limits check (default 1000 fd, 2000 classic)");
   c->callback([a, &result] { guarded(result, [&] { return run_can_check(*a); }); });
 
   auto b = std::make_shared<LogArgs>();

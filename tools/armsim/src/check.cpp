@@ -93,7 +93,9 @@ std::string dbc_mismatch(const dbc::Database& db, const can::Frame& f) {
 
 class Checker {
  public:
-  Checker(const can::Link& link, const dbc::Database& db) : link_(link), db_(db) {
+  Checker(const can::Link& link, const dbc::Database& db, const rt::Limits& limits,
+          std::uint32_t period_us)
+      : link_(link), db_(db), limits_(limits), period_us_(period_us) {
     can::receiver_init(controller_rx_, link, can::Role::Controller, 1);
     can::receiver_init(arm_rx_, link, can::Role::Arm, 1);
     can::assembler_init(setpoint_, can::setpoint_parts(link));
@@ -101,6 +103,11 @@ class Checker {
   void frame(const LogFrame& lf, std::size_t line);
   CheckReport finish() {
     close_period();
+    const std::vector<std::size_t> over =
+        limit_violations(setpoints_, limits_, period_us_ * 1e-6, link_.bus);
+    r_.limit_violations = static_cast<std::uint32_t>(over.size());
+    for (std::size_t i = 0; i < over.size() && i < 3; ++i)
+      problem(0, "setpoint " + std::to_string(over[i]) + " beyond the controller's limits");
     return r_;
   }
 
@@ -122,6 +129,10 @@ class Checker {
   const dbc::Database& db_;
   can::Receiver controller_rx_{}, arm_rx_{};
   can::Assembler setpoint_{};
+  can::SetpointMsg building_{};
+  std::vector<can::SetpointMsg> setpoints_;
+  rt::Limits limits_;
+  std::uint32_t period_us_;
   bool in_period_ = false;
   std::uint32_t period_setpoints_ = 0;
   CheckReport r_;
@@ -177,7 +188,9 @@ void Checker::period(const can::Frame& f, can::Part part, std::size_t line) {
     in_period_ = true;
     period_setpoints_ = 0;
   } else if (can::setpoint_parts(link_) & can::part_bit(part)) {
+    can::decode_setpoint(link_, f, building_);  // valid(): it decodes
     if (can::assembler_add(setpoint_, part, can::e2e_counter(can::part_spec(link_, part), f))) {
+      setpoints_.push_back(building_);
       ++r_.setpoints;
       ++period_setpoints_;
     }
@@ -203,9 +216,43 @@ const dbc::Database& protocol_dbc() {
   return db;
 }
 
+double norm3(const rt::real* v) {
+  return std::sqrt(double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2]);
+}
+
+std::vector<std::size_t> limit_violations(const std::vector<can::SetpointMsg>& sp,
+                                          const rt::Limits& l, double dt, can::Bus bus) {
+  // Worst quantisation per component (docs/can.md): a difference of two values is off by at
+  // most twice that, a 3-vector by sqrt(3) times more.
+  const double root3 = std::sqrt(3.0);
+  const double dp_q = 2 * (bus == can::Bus::Fd ? 0.5e-6 : 8e-6) * root3;
+  const double dv_q = 2 * 5e-5 * root3, dw_q = 2 * 5e-4 * root3;
+  std::vector<std::size_t> over;
+  for (std::size_t i = 0; i < sp.size(); ++i) {
+    bool bad = norm3(sp[i].velocity) > l.max_speed + dv_q / 2 ||
+               norm3(sp[i].angular_velocity) > l.max_angular_speed + dw_q / 2;
+    if (i > 0) {
+      rt::real dv[3], dw[3], dp[3];
+      for (int k = 0; k < 3; ++k) {
+        dv[k] = sp[i].velocity[k] - sp[i - 1].velocity[k];
+        dw[k] = sp[i].angular_velocity[k] - sp[i - 1].angular_velocity[k];
+        dp[k] = sp[i].position[k] - sp[i - 1].position[k];
+      }
+      bad = bad || norm3(dv) > l.max_acceleration * dt + dv_q ||
+            norm3(dw) > l.max_angular_acceleration * dt + dw_q ||
+            norm3(dp) > l.max_speed * dt + dp_q;
+    }
+    if (bad) over.push_back(i);
+  }
+  return over;
+}
+
 CheckReport check_log(const std::vector<LogFrame>& log, const can::Link& link,
-                      const dbc::Database& db) {
-  Checker c(link, db);
+                      const dbc::Database& db, const rt::Limits& limits, std::uint32_t period_us) {
+  if (period_us == 0)
+    period_us = 1'000'000 /
+                (link.bus == can::Bus::Fd ? can::kFdConfig.cycle_hz : can::kClassicConfig.cycle_hz);
+  Checker c(link, db, limits, period_us);
   for (std::size_t i = 0; i < log.size(); ++i) c.frame(log[i], i + 1);
   return c.finish();
 }

@@ -24,16 +24,26 @@ struct CheckReport {
   std::uint32_t setpoints = 0;          // complete setpoints after it
   std::uint32_t missing_setpoints = 0;  // SYNC periods without a setpoint
   std::uint32_t extra_setpoints = 0;    // setpoints beyond one in a SYNC period
+  std::uint32_t limit_violations = 0;   // setpoints beyond the controller's limits (below)
   bool started = false;                 // a Start command was seen
   std::vector<std::string> problems;    // the first few findings, "line N: ..."
   bool ok() const {
     return started && sync > 0 && e2e_errors == 0 && invalid_frames == 0 &&
-           missing_setpoints == 0 && extra_setpoints == 0;
+           missing_setpoints == 0 && extra_setpoints == 0 && limit_violations == 0;
   }
 };
 
+// The indices of the setpoints that command more than the limits allow: speed, angular speed,
+// the step between two setpoints one period apart (position, velocity, angular velocity), each
+// with the wire's quantisation as allowance (docs/can.md, "Signals and scalings").
+std::vector<std::size_t> limit_violations(const std::vector<rt::can::SetpointMsg>& setpoints,
+                                          const rt::Limits& limits, double period_s,
+                                          rt::can::Bus bus);
+
+// `limits` and `period_us` are the controller's (its defaults: rt::Limits{} and the bus's cycle).
 CheckReport check_log(const std::vector<LogFrame>& log, const rt::can::Link& link,
-                      const dbc::Database& db);
+                      const dbc::Database& db, const rt::Limits& limits = {},
+                      std::uint32_t period_us = 0);
 
 struct ReplayReport {
   std::uint32_t replayed_setpoints = 0;  // setpoint messages the fresh node produced
