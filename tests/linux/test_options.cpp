@@ -57,7 +57,7 @@ TEST_CASE("every option is read, in both spellings", "[linux]") {
   CHECK(o.watchdog_us == 8000);
   CHECK(o.sched_fifo == 80);
   CHECK(o.mlock);
-  CHECK(o.status_every == 20);
+  CHECK(lt::node_config(o).status_every == 20);
   CHECK(lt::controller_config(o).end_hold_us == 0);
   CHECK(lt::period_us(parse({"--can", "c", "--model", "m", "--period-us", "4000"}).options) ==
         4000);

@@ -113,8 +113,9 @@ TEST_CASE("a lost interface holds, retries at a bounded rate, reports once back"
   CHECK(f.session.link_down());
   CHECK(f.rig.node.state == can::RunState::Fault);
   CHECK(can::node_fault_code(f.rig.node) == static_cast<std::uint8_t>(can::NodeFault::LinkDown));
-  REQUIRE(f.log.size() == 1);
-  CHECK(f.log[0].find("vcan0: receive: interface down") == 0);
+  REQUIRE(f.log.size() == 2);
+  CHECK(f.log[0].find("vcan0: receive: interface down; holding") == 0);
+  CHECK(f.log[1].find("fault 0x44 (CAN interface down) at cycle 0: holding") == 0);
 
   // Down for 1 s, polled every ms: reopen tried at most once per 100 ms, the same error logged
   // once.
@@ -125,7 +126,8 @@ TEST_CASE("a lost interface holds, retries at a bounded rate, reports once back"
   CHECK(f.port.reopen_calls == 10);  // at 100, 200, ..., 1000 ms
   CHECK(f.port.sent.empty());        // nothing goes out while down (heartbeats are dropped)
   CHECK(f.session.stats().down_dropped > 0);
-  CHECK(f.log.size() == 2);
+  REQUIRE(f.log.size() == 3);
+  CHECK(f.log[2] == "vcan0: interface is not up: Network is down");
 
   // Back: the EMCY the node raised while down goes out first, naming LinkDown.
   f.port.reopen_results.clear();

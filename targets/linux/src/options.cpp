@@ -135,7 +135,8 @@ std::string usage(const std::string& program, bool builtin_model) {
        "  --end-hold-us N      end hold of an action's last DMP; default 100000\n"
        "  --sched-fifo PRIO    run under SCHED_FIFO at PRIO 1..99\n"
        "  --mlock              lock all pages in memory (mlockall)\n"
-       "  --status-every N     cycles between status frames; default 10\n";
+       "  --status-every N     cycles between status messages; default 10 (fd, 100 Hz) or\n"
+       "                       50 (classic, 10 Hz)\n";
   return s;
 }
 
@@ -143,6 +144,13 @@ std::uint32_t period_us(const Options& o) {
   if (o.period_us != 0) return o.period_us;
   return o.bus == rt::can::Bus::Fd ? 1'000'000 / rt::can::kFdConfig.cycle_hz
                                    : 1'000'000 / rt::can::kClassicConfig.cycle_hz;
+}
+
+std::uint16_t status_every(const Options& o) {
+  if (o.status_every != 0) return o.status_every;
+  const rt::can::BusConfig& c =
+      o.bus == rt::can::Bus::Fd ? rt::can::kFdConfig : rt::can::kClassicConfig;
+  return static_cast<std::uint16_t>(c.cycle_hz / c.status_hz);
 }
 
 rt::Config controller_config(const Options& o) {
@@ -157,7 +165,7 @@ rt::can::NodeConfig node_config(const Options& o) {
   rt::can::NodeConfig c;
   c.link = rt::can::Link{o.bus, o.node, o.arm_node};
   c.pacing = o.pacing;
-  c.status_every = o.status_every;
+  c.status_every = status_every(o);
   return c;
 }
 

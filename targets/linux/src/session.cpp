@@ -37,7 +37,16 @@ Session::Session(can::Node& node, Port& port, const SessionConfig& config, Log l
 
 void Session::track_fault() {
   const std::uint8_t code = can::node_fault_code(node_);
-  if (code != reported_fault_ && code != 0) ++stats_.fault_counts[code];
+  if (code == reported_fault_) return;
+  char line[128];
+  if (code != 0) {
+    ++stats_.fault_counts[code];
+    std::snprintf(line, sizeof line, "fault 0x%02X (%s) at cycle %u: holding", unsigned{code},
+                  fault_name(code), unsigned{node_.counters.cycles});
+  } else {
+    std::snprintf(line, sizeof line, "fault cleared at cycle %u", unsigned{node_.counters.cycles});
+  }
+  log_(line);
   reported_fault_ = code;
 }
 

@@ -29,7 +29,9 @@ struct Options {
   std::uint32_t end_hold_us = 100'000;
   int sched_fifo = 0;  // SCHED_FIFO priority 1..99; 0 = keep SCHED_OTHER
   bool mlock = false;
-  std::uint16_t status_every = rt::can::NodeConfig{}.status_every;
+  // 0: the bus's status rate (docs/can.md, "Bus load": 100 Hz on FD, 10 Hz on classic, where
+  // a faster status would take the load above 50 %).
+  std::uint16_t status_every = 0;
   bool help = false;
 };
 
@@ -46,6 +48,8 @@ std::string usage(const std::string& program, bool builtin_model);
 // The period the options ask for: --period-us, else the bus's default rate (docs/can.md,
 // "Bus load": 1 kHz on FD, 500 Hz on classic CAN at 1 Mbit/s).
 std::uint32_t period_us(const Options& o);
+// Cycles between status messages: --status-every, else the bus configuration's rates.
+std::uint16_t status_every(const Options& o);
 // What rt::init and node_init take.
 rt::Config controller_config(const Options& o);
 rt::can::NodeConfig node_config(const Options& o);
