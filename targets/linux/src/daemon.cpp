@@ -6,6 +6,7 @@
 #include <sched.h>
 #include <sys/mman.h>
 
+#include <atomic>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -19,10 +20,13 @@
 namespace btdmp::linux_target {
 namespace {
 
-volatile std::sig_atomic_t g_stop = 0;
+// Set by the signal handler (a lock-free atomic is async-signal-safe) and by request_stop() from
+// any thread.
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
 
 extern "C" void on_stop_signal(int) {
-  g_stop = 1;
+  g_stop = true;
 }
 
 // No SA_RESTART: poll() and clock_nanosleep() return at once with EINTR, and the loop notices.
@@ -56,51 +60,24 @@ class SocketPort : public Port {
   socketcan::Socket& socket_;
 };
 
-void apply_realtime(const Options& o) {
-  if (o.mlock && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) log_line(mlock_error(errno));
+// What was granted, for the start-up line ("" when nothing was asked or granted).
+std::string apply_realtime(const Options& o) {
+  std::string granted;
+  if (o.mlock) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0)
+      granted += ", memory locked";
+    else
+      log_line(mlock_error(errno));
+  }
   if (o.sched_fifo > 0) {
     sched_param p{};
     p.sched_priority = o.sched_fifo;
-    if (sched_setscheduler(0, SCHED_FIFO, &p) != 0) log_line(sched_fifo_error(o.sched_fifo, errno));
+    if (sched_setscheduler(0, SCHED_FIFO, &p) == 0)
+      granted += ", SCHED_FIFO " + std::to_string(o.sched_fifo);
+    else
+      log_line(sched_fifo_error(o.sched_fifo, errno));
   }
-}
-
-// SYNC pacing: wake for every frame, and at least every 0.5 ms for node_poll (heartbeat, SYNC
-// timeout); poll() itself is the only wait.
-void run_sync_paced(Session& s, const socketcan::Socket& socket) {
-  for (;;) {
-    std::uint64_t now = monotonic_us();
-    if (g_stop) s.begin_shutdown(now);
-    if (s.done(now)) return;
-    pollfd p{socket.fd(), POLLIN, 0};
-    const timespec timeout{0, 500'000};
-    const int n = ppoll(&p, s.link_down() ? 0 : 1, &timeout, nullptr);
-    now = monotonic_us();
-    if (n > 0) s.drain(now);
-    s.poll(now);
-  }
-}
-
-// Free-running: one cycle per period on CLOCK_MONOTONIC absolute deadlines, so the period does
-// not drift with the cycle's own duration; a late cycle skips the deadlines it overran.
-void run_free_running(Session& s, std::uint32_t period_us) {
-  std::uint64_t deadline = monotonic_us() + period_us;
-  for (;;) {
-    const timespec at{static_cast<time_t>(deadline / 1'000'000u),
-                      static_cast<long>(deadline % 1'000'000u) * 1000};
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &at, nullptr) == EINTR && !g_stop) {
-    }
-    std::uint64_t now = monotonic_us();
-    if (g_stop) s.begin_shutdown(now);
-    s.drain(now);
-    s.poll(now);
-    s.cycle(now);
-    if (s.done(now)) return;
-    now = monotonic_us();
-    const NextDeadline next = next_deadline(deadline, now, period_us);
-    if (next.skipped > 0) s.late(next.skipped, now);
-    deadline = next.deadline;
-  }
+  return granted;
 }
 
 std::string describe(const Options& o, const rt::ControllerCore& core) {
@@ -121,6 +98,48 @@ int fail(int code, const std::string& message) {
 }
 
 }  // namespace
+
+void run_sync_paced(Session& s, const std::function<int()>& fd) {
+  for (;;) {
+    std::uint64_t now = monotonic_us();
+    if (g_stop) s.begin_shutdown(now);
+    if (s.done(now)) return;
+    pollfd p{fd(), POLLIN, 0};
+    const timespec timeout{0, 500'000};
+    const int n = ppoll(&p, s.link_down() ? 0 : 1, &timeout, nullptr);
+    now = monotonic_us();
+    if (n > 0) s.drain(now);
+    s.poll(now);
+  }
+}
+
+void run_free_running(Session& s, std::uint32_t period_us) {
+  std::uint64_t deadline = monotonic_us() + period_us;
+  for (;;) {
+    const timespec at{static_cast<time_t>(deadline / 1'000'000u),
+                      static_cast<long>(deadline % 1'000'000u) * 1000};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &at, nullptr) == EINTR && !g_stop) {
+    }
+    std::uint64_t now = monotonic_us();
+    if (g_stop) s.begin_shutdown(now);
+    s.drain(now);
+    s.poll(now);
+    s.cycle(now);
+    if (s.done(now)) return;
+    now = monotonic_us();
+    const NextDeadline next = next_deadline(deadline, now, period_us);
+    if (next.skipped > 0) s.late(next.skipped, now);
+    deadline = next.deadline;
+  }
+}
+
+void request_stop() {
+  g_stop = true;
+}
+
+void clear_stop() {
+  g_stop = false;
+}
 
 std::string sched_fifo_error(int priority, int error) {
   return "--sched-fifo " + std::to_string(priority) +
@@ -168,13 +187,13 @@ int controller_main(int argc, const char* const* argv, ModelSource& source) {
       socketcan::receive_filters(node.config.link, rt::can::Role::Controller), true};
   if (const socketcan::Result r = socket.open(so); !r.ok()) return fail(kExitFailure, r.message);
   install_signal_handlers();
-  apply_realtime(o);
-  log_line(describe(o, source.core()));
+  const std::string granted = apply_realtime(o);
+  log_line(describe(o, source.core()) + granted);
 
   SocketPort port(socket);
   Session session(node, port, SessionConfig{}, log_line);
   if (o.pacing == rt::can::Pacing::Sync)
-    run_sync_paced(session, socket);
+    run_sync_paced(session, [&socket] { return socket.fd(); });
   else
     run_free_running(session, period_us(o));
   session.finish(monotonic_us());

@@ -4,9 +4,12 @@
 // each btdmp_add_controller() executable (generated tables linked in).
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <string>
 
 #include "btdmp/linux/options.hpp"
+#include "btdmp/linux/session.hpp"
 #include "btdmp/rt/controller.hpp"
 
 namespace btdmp::linux_target {
@@ -23,6 +26,18 @@ class ModelSource {
 
 // The whole program; returns the exit code (kExitOk, kExitFailure, kExitUsage).
 int controller_main(int argc, const char* const* argv, ModelSource& source);
+
+// The two wait loops; each returns when a stop was requested (SIGINT, SIGTERM, request_stop())
+// and the session's shutdown is done. The caller then calls Session::finish().
+//   SYNC pacing: ppoll() on fd() (-1 while the interface is down) with a 0.5 ms timeout, so
+//   node_poll runs at least every millisecond; every wake drains what is queued.
+//   Free-running: clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) to deadlines one period apart,
+//   so the period does not drift with the cycle's duration; a late cycle skips the deadlines it
+//   overran (next_deadline) and is reported to the session.
+void run_sync_paced(Session& session, const std::function<int()>& fd);
+void run_free_running(Session& session, std::uint32_t period_us);
+void request_stop();  // what the signal handler does
+void clear_stop();
 
 // The message for a failed real-time request (errno `error`): what was asked, why it failed and
 // what grants it. The daemon prints it and goes on without.
