@@ -29,9 +29,9 @@ if(BTDMP_BUILD_TOOLS)
   add_library(btdmp_linux_json_model STATIC src/json_model.cpp)
   target_link_libraries(btdmp_linux_json_model PUBLIC btdmp_linux_controller
                         PRIVATE btdmp::gen btdmp::learn btdmp_warnings)
-  add_executable(btdmp_controller src/main.cpp)
-  set_target_properties(btdmp_controller PROPERTIES OUTPUT_NAME btdmp-controller)
-  target_link_libraries(btdmp_controller PRIVATE btdmp_linux_json_model btdmp_warnings)
+  # (Target name = file name: tests/canvm looks for the target btdmp-controller.)
+  add_executable(btdmp-controller src/main.cpp)
+  target_link_libraries(btdmp-controller PRIVATE btdmp_linux_json_model btdmp_warnings)
   target_link_libraries(btdmp_linux_test_deps INTERFACE btdmp_linux_json_model)
   target_compile_definitions(btdmp_linux_test_deps INTERFACE
     BTDMP_LINUX_REACH_MODEL="${PROJECT_SOURCE_DIR}/tests/package/consumer/model.json")
@@ -39,26 +39,25 @@ if(BTDMP_BUILD_TOOLS)
     # The program's argument errors: exactly one line naming the problem, then exit code 2 (1
     # when the interface cannot be opened: this host has no AF_CAN, a CAN host no such device).
     function(btdmp_add_controller_error_test program what code message)
-      string(REPLACE "_" "-" shown ${program})
-      add_test(NAME "linux: ${shown} rejects ${what}"
+      add_test(NAME "linux: ${program} rejects ${what}"
                COMMAND sh -c "\"$0\" \"$@\" 2>&1; echo \"exit $?\"" $<TARGET_FILE:${program}> ${ARGN})
-      set_tests_properties("linux: ${shown} rejects ${what}" PROPERTIES PASS_REGULAR_EXPRESSION
+      set_tests_properties("linux: ${program} rejects ${what}" PROPERTIES PASS_REGULAR_EXPRESSION
                            "^btdmp-controller: error: ${message}[^\n]*\nexit ${code}\n$")
     endfunction()
     set(reach ${PROJECT_SOURCE_DIR}/tests/package/consumer/model.json)
-    btdmp_add_controller_error_test(btdmp_controller "a missing model" 2
+    btdmp_add_controller_error_test(btdmp-controller "a missing model" 2
                                     "model missing.json: cannot open file" --can vcan0 --model missing.json)
-    btdmp_add_controller_error_test(btdmp_controller "no --model" 2 "--model MODEL.json is required"
+    btdmp_add_controller_error_test(btdmp-controller "no --model" 2 "--model MODEL.json is required"
                                     --can vcan0)
-    btdmp_add_controller_error_test(btdmp_controller "no --can" 2 "--can IFACE is required"
+    btdmp_add_controller_error_test(btdmp-controller "no --can" 2 "--can IFACE is required"
                                     --model ${reach})
-    btdmp_add_controller_error_test(btdmp_controller "an unknown --bus" 2 "unknown --bus 'xl'"
+    btdmp_add_controller_error_test(btdmp-controller "an unknown --bus" 2 "unknown --bus 'xl'"
                                     --can vcan0 --model ${reach} --bus xl)
-    btdmp_add_controller_error_test(btdmp_controller "an unknown option" 2 "unknown option '--fast'"
+    btdmp_add_controller_error_test(btdmp-controller "an unknown option" 2 "unknown option '--fast'"
                                     --can vcan0 --model ${reach} --fast)
-    btdmp_add_controller_error_test(btdmp_controller "a node id out of range" 2 "bad --node '64'"
+    btdmp_add_controller_error_test(btdmp-controller "a node id out of range" 2 "bad --node '64'"
                                     --can vcan0 --model ${reach} --node 64)
-    btdmp_add_controller_error_test(btdmp_controller "an interface it cannot open" 1 "nosuchcan0: "
+    btdmp_add_controller_error_test(btdmp-controller "an interface it cannot open" 1 "nosuchcan0: "
                                     --can nosuchcan0 --model ${reach})
   endif()
 
