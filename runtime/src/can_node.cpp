@@ -288,6 +288,9 @@ NodeError node_init(Node& n, ControllerCore& core, const NodeConfig& config) {
 }
 
 void node_receive(Node& n, const Frame& frame, std::uint64_t now_us, Outbox& out) {
+  // Free-running: the node's clock is the target's, so feedback is stamped with its arrival time
+  // (the last cycle's time is 0 before the first cycle: that feedback would be stale at once).
+  if (n.config.pacing == Pacing::FreeRunning && now_us > n.clock_us) n.clock_us = now_us;
   Part part = Part::Count_;
   const RxResult r = receive(n.rx, frame, &part);
   if (rx_accepted(r)) {

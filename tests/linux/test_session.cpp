@@ -291,3 +291,15 @@ TEST_CASE("the summary line reports counts by receive result and the faults", "[
   CHECK(s.find("faults CAN controller bus-off x1;") != std::string::npos);
   CHECK(s.find("bus-off 1") != std::string::npos);
 }
+
+TEST_CASE("free-running: feedback before the first cycle is not stale at that cycle", "[linux]") {
+  // The arm's feedback and Start reach the node before its first node_cycle (they were queued
+  // when the daemon first drained the socket): the feedback is as old as its arrival, not as
+  // old as the node's clock before any cycle.
+  Fixture f(can::Pacing::FreeRunning);
+  f.start();
+  f.now += 1000;
+  f.session.cycle(f.now);
+  CHECK(f.rig.core.fault == btdmp::rt::Fault::None);
+  CHECK(f.rig.node.state == can::RunState::Running);
+}
