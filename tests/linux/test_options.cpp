@@ -35,7 +35,7 @@ TEST_CASE("the defaults: FD at 1 kHz, SYNC pacing, nodes 1 and 2", "[linux]") {
   CHECK(nc.status_every == 10);
   const btdmp::rt::Config c = lt::controller_config(o);
   CHECK(c.period_us == 1000);
-  CHECK(c.watchdog_us == 5000);
+  CHECK(c.watchdog_us == 10'000);  // ten periods
   CHECK(c.end_hold_us == 100'000);
   CHECK(o.sched_fifo == 0);
   CHECK_FALSE(o.mlock);
@@ -54,7 +54,10 @@ TEST_CASE("every option is read, in both spellings", "[linux]") {
   CHECK(o.node == 5);
   CHECK(o.arm_node == 9);
   CHECK(o.pacing == can::Pacing::FreeRunning);
-  CHECK(o.watchdog_us == 8000);
+  CHECK(lt::controller_config(o).watchdog_us == 8000);
+  // Classic without --watchdog-us: ten periods of 2 ms.
+  CHECK(lt::controller_config(parse({"--can", "c", "--model", "m", "--bus", "classic"}).options)
+            .watchdog_us == 20'000);
   CHECK(o.sched_fifo == 80);
   CHECK(o.mlock);
   CHECK(lt::node_config(o).status_every == 20);

@@ -131,7 +131,7 @@ std::string usage(const std::string& program, bool builtin_model) {
        "  --arm-node N         arm node id 1..63; default 2\n"
        "  --pace sync|free     step on each SYNC frame, or on the own clock; default sync\n"
        "  --period-us N        control period; default 1000 (fd) or 2000 (classic)\n"
-       "  --watchdog-us N      oldest feedback the controller acts on; default 5000\n"
+       "  --watchdog-us N      oldest feedback the controller acts on; default 10 periods\n"
        "  --end-hold-us N      end hold of an action's last DMP; default 100000\n"
        "  --sched-fifo PRIO    run under SCHED_FIFO at PRIO 1..99\n"
        "  --mlock              lock all pages in memory (mlockall)\n"
@@ -146,6 +146,10 @@ std::uint32_t period_us(const Options& o) {
                                    : 1'000'000 / rt::can::kClassicConfig.cycle_hz;
 }
 
+std::uint32_t watchdog_us(const Options& o) {
+  return o.watchdog_us != 0 ? o.watchdog_us : 10 * period_us(o);
+}
+
 std::uint16_t status_every(const Options& o) {
   if (o.status_every != 0) return o.status_every;
   const rt::can::BusConfig& c =
@@ -156,7 +160,7 @@ std::uint16_t status_every(const Options& o) {
 rt::Config controller_config(const Options& o) {
   rt::Config c;
   c.period_us = period_us(o);
-  c.watchdog_us = o.watchdog_us;
+  c.watchdog_us = watchdog_us(o);
   c.end_hold_us = o.end_hold_us;
   return c;
 }

@@ -23,7 +23,10 @@ struct Options {
   std::uint8_t arm_node = 2;  // the arm's
   rt::can::Pacing pacing = rt::can::Pacing::Sync;
   std::uint32_t period_us = 0;  // 0: the bus's rate (FD 1000 us = 1 kHz, classic 2000 us = 500 Hz)
-  std::uint32_t watchdog_us = rt::Config{}.watchdog_us;
+  // 0: ten periods (10 ms on FD, 20 ms on classic). Feedback is stamped when it arrives, so this
+  // bounds a bus outage: 10 % random loss would need 9 feedback messages lost in a row to reach
+  // it (1e-9 per cycle on FD), a 20 ms blackout does reach it.
+  std::uint32_t watchdog_us = 0;
   // The last DMP of an action keeps playing this long before the action succeeds: btdmp sim's
   // default (docs/sim.md, sim::TrialConfig::end_hold), so the bus runs the model as sim does.
   std::uint32_t end_hold_us = 100'000;
@@ -50,6 +53,8 @@ std::string usage(const std::string& program, bool builtin_model);
 std::uint32_t period_us(const Options& o);
 // Cycles between status messages: --status-every, else the bus configuration's rates.
 std::uint16_t status_every(const Options& o);
+// The watchdog the options ask for: --watchdog-us, else ten periods.
+std::uint32_t watchdog_us(const Options& o);
 // What rt::init and node_init take.
 rt::Config controller_config(const Options& o);
 rt::can::NodeConfig node_config(const Options& o);
