@@ -239,7 +239,12 @@ void on_accepted(Node& n, const Frame& frame, Part part, std::uint64_t now_us, O
       break;
     case Part::Command: {
       CommandMsg cmd{};
-      if (decode_command(link, frame, cmd) == CodecError::Ok) handle_command(n, cmd, out);
+      if (decode_command(link, frame, cmd) != CodecError::Ok) break;
+      const RunState before = n.state;
+      handle_command(n, cmd, out);
+      // The SYNC timeout runs while moving: SYNCs that paused while stopped or holding (an arm
+      // in lockstep waits for the Start's answer) are no fault once a Start or reset resumes.
+      if (before != RunState::Running && n.state == RunState::Running) n.last_sync_seen_us = now_us;
       break;
     }
     case Part::HeartbeatArm:

@@ -303,3 +303,22 @@ TEST_CASE("free-running: feedback before the first cycle is not stale at that cy
   CHECK(f.rig.core.fault == btdmp::rt::Fault::None);
   CHECK(f.rig.node.state == can::RunState::Running);
 }
+
+TEST_CASE("SYNC timeout: runs from the Start, not from a SYNC seen while stopped", "[linux]") {
+  // An arm in lockstep sends SYNC, waits for the controller's answer, then sends Start: on a slow
+  // machine (the CAN VM under TCG) that took 300 ms, and the first poll after Start held the arm
+  // with SyncLost at once.
+  Fixture f;
+  f.port.queue_frame(f.arm.next_sync());
+  f.session.drain(f.now);
+  f.now += 300'000;
+  f.start();
+  f.session.poll(f.now + 1000);
+  CHECK(f.rig.node.state == can::RunState::Running);
+  // Running, the timeout holds as before: no SYNC for more than 50 ms.
+  f.session.poll(f.now + 50'000);
+  CHECK(f.rig.node.state == can::RunState::Running);
+  f.session.poll(f.now + 50'001);
+  CHECK(f.rig.node.state == can::RunState::Fault);
+  CHECK(can::node_fault_code(f.rig.node) == static_cast<std::uint8_t>(can::NodeFault::SyncLost));
+}
