@@ -33,6 +33,7 @@ TEST_CASE("the defaults: FD at 1 kHz, SYNC pacing, nodes 1 and 2", "[linux]") {
   CHECK(nc.link.controller == 1);
   CHECK(nc.link.arm == 2);
   CHECK(nc.status_every == 10);
+  CHECK(nc.sync_timeout_us == 50'000);
   const btdmp::rt::Config c = lt::controller_config(o);
   CHECK(c.period_us == 1000);
   CHECK(c.watchdog_us == 10'000);  // ten periods
@@ -42,10 +43,27 @@ TEST_CASE("the defaults: FD at 1 kHz, SYNC pacing, nodes 1 and 2", "[linux]") {
 }
 
 TEST_CASE("every option is read, in both spellings", "[linux]") {
-  const lt::ParseResult r =
-      parse({"--can=can1", "--model", "m.json", "--bus", "classic", "--node", "5", "--arm-node=9",
-             "--pace", "free", "--watchdog-us", "8000", "--sched-fifo", "80", "--mlock",
-             "--status-every", "20", "--end-hold-us", "0"});
+  const lt::ParseResult r = parse({"--can=can1",
+                                   "--model",
+                                   "m.json",
+                                   "--bus",
+                                   "classic",
+                                   "--node",
+                                   "5",
+                                   "--arm-node=9",
+                                   "--pace",
+                                   "free",
+                                   "--watchdog-us",
+                                   "8000",
+                                   "--sched-fifo",
+                                   "80",
+                                   "--mlock",
+                                   "--status-every",
+                                   "20",
+                                   "--end-hold-us",
+                                   "0",
+                                   "--sync-timeout-us",
+                                   "0"});
   REQUIRE(r.ok());
   const lt::Options& o = r.options;
   CHECK(o.interface == "can1");
@@ -62,6 +80,7 @@ TEST_CASE("every option is read, in both spellings", "[linux]") {
   CHECK(o.mlock);
   CHECK(lt::node_config(o).status_every == 20);
   CHECK(lt::controller_config(o).end_hold_us == 0);
+  CHECK(lt::node_config(o).sync_timeout_us == 0);
   CHECK(lt::period_us(parse({"--can", "c", "--model", "m", "--period-us", "4000"}).options) ==
         4000);
 }

@@ -53,6 +53,8 @@ std::string apply(std::string_view name, std::string_view value, Options& o) {
     if ((e = number(1, 10'000'000)).empty()) o.watchdog_us = static_cast<std::uint32_t>(n);
   } else if (name == "--end-hold-us") {
     if ((e = number(0, rt::kMaxEndHoldUs)).empty()) o.end_hold_us = static_cast<std::uint32_t>(n);
+  } else if (name == "--sync-timeout-us") {
+    if ((e = number(0, 60'000'000)).empty()) o.sync_timeout_us = static_cast<std::uint32_t>(n);
   } else if (name == "--sched-fifo") {
     if ((e = number(1, 99)).empty()) o.sched_fifo = static_cast<int>(n);
   } else if (name == "--status-every") {
@@ -66,7 +68,7 @@ std::string apply(std::string_view name, std::string_view value, Options& o) {
 bool takes_value(std::string_view name) {
   for (const char* v :
        {"--can", "--model", "--bus", "--pace", "--node", "--arm-node", "--period-us",
-        "--watchdog-us", "--end-hold-us", "--sched-fifo", "--status-every"})
+        "--watchdog-us", "--end-hold-us", "--sync-timeout-us", "--sched-fifo", "--status-every"})
     if (name == v) return true;
   return false;
 }
@@ -133,6 +135,7 @@ std::string usage(const std::string& program, bool builtin_model) {
        "  --period-us N        control period; default 1000 (fd) or 2000 (classic)\n"
        "  --watchdog-us N      oldest feedback the controller acts on; default 10 periods\n"
        "  --end-hold-us N      end hold of an action's last DMP; default 100000\n"
+       "  --sync-timeout-us N  SYNC pacing: hold after N us without SYNC; 0 = off; default 50000\n"
        "  --sched-fifo PRIO    run under SCHED_FIFO at PRIO 1..99\n"
        "  --mlock              lock all pages in memory (mlockall)\n"
        "  --status-every N     cycles between status messages; default 10 (fd, 100 Hz) or\n"
@@ -170,6 +173,7 @@ rt::can::NodeConfig node_config(const Options& o) {
   c.link = rt::can::Link{o.bus, o.node, o.arm_node};
   c.pacing = o.pacing;
   c.status_every = status_every(o);
+  c.sync_timeout_us = o.sync_timeout_us;
   return c;
 }
 

@@ -30,6 +30,8 @@ struct Options {
   // The last DMP of an action keeps playing this long before the action succeeds: btdmp sim's
   // default (docs/sim.md, sim::TrialConfig::end_hold), so the bus runs the model as sim does.
   std::uint32_t end_hold_us = 100'000;
+  // SYNC pacing: hold when no SYNC came for this long while running (NodeConfig); 0 = off.
+  std::uint32_t sync_timeout_us = rt::can::NodeConfig{}.sync_timeout_us;
   int sched_fifo = 0;  // SCHED_FIFO priority 1..99; 0 = keep SCHED_OTHER
   bool mlock = false;
   // 0: the bus's status rate (docs/can.md, "Bus load": 100 Hz on FD, 10 Hz on classic, where
