@@ -47,6 +47,8 @@ if(BTDMP_BUILD_TOOLS)
     set(reach ${PROJECT_SOURCE_DIR}/tests/package/consumer/model.json)
     btdmp_add_controller_error_test(btdmp-controller "a missing model" 2
                                     "model missing.json: cannot open file" --can vcan0 --model missing.json)
+    btdmp_add_controller_error_test(btdmp-controller "a missing model, without --can" 2
+                                    "model missing.json: cannot open file" --model missing.json)
     btdmp_add_controller_error_test(btdmp-controller "no --model" 2 "--model MODEL.json is required"
                                     --can vcan0)
     btdmp_add_controller_error_test(btdmp-controller "no --can" 2 "--can IFACE is required"
@@ -95,6 +97,7 @@ function(btdmp_linux_demo_controller bin_dir)
     btdmp_add_controller_error_test(btdmp-controller-combined "--model" 2
                                     "--model: this controller has its model built in"
                                     --can vcan0 --model x.json)
+    btdmp_add_controller_error_test(btdmp-controller-combined "no --can" 2 "--can IFACE is required")
     btdmp_add_controller_error_test(btdmp-controller-combined "an interface it cannot open" 1
                                     "nosuchcan0: " --can nosuchcan0)
   endif()

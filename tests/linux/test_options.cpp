@@ -88,7 +88,6 @@ TEST_CASE("every option is read, in both spellings", "[linux]") {
 TEST_CASE("bad arguments are refused with the problem named", "[linux]") {
   using Case = std::pair<std::vector<const char*>, std::string>;
   const std::vector<Case> cases = {
-      {{"--model", "m.json"}, "--can IFACE is required (e.g. --can can0)"},
       {{"--can", "vcan0"}, "--model MODEL.json is required"},
       {{"--can", "vcan0", "--model", "m", "--bus", "xl"}, "unknown --bus 'xl' (fd, classic)"},
       {{"--can", "vcan0", "--model", "m", "--pace", "fast"}, "unknown --pace 'fast' (sync, free)"},
@@ -116,6 +115,13 @@ TEST_CASE("bad arguments are refused with the problem named", "[linux]") {
     INFO(c.second);
     CHECK(r.error == c.second);
   }
+}
+
+TEST_CASE("a missing --can is reported after the model is loaded", "[linux]") {
+  const lt::ParseResult r = parse({"--model", "m.json"});
+  CHECK(r.ok());
+  CHECK(lt::require_interface(r.options) == "--can IFACE is required (e.g. --can can0)");
+  CHECK(lt::require_interface(parse({"--can", "vcan0", "--model", "m"}).options).empty());
 }
 
 TEST_CASE("a controller with a built-in model refuses --model and needs none", "[linux]") {
@@ -173,5 +179,7 @@ TEST_CASE("controller_main exits 2 on a missing model, before touching the bus",
   CHECK(lt::controller_main(5, argv, m) == lt::kExitUsage);
   const char* bus[] = {"btdmp-controller", "--can", "vcan0", "--model", "m", "--bus", "xl"};
   CHECK(lt::controller_main(7, bus, m) == lt::kExitUsage);
+  const char* no_can[] = {"btdmp-controller", "--model", "missing.json"};
+  CHECK(lt::controller_main(3, no_can, m) == lt::kExitUsage);
 }
 #endif

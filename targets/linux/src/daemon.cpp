@@ -175,6 +175,7 @@ int controller_main(int argc, const char* const* argv, ModelSource& source) {
   const Options& o = args.options;
   if (const std::string e = source.init(o, controller_config(o)); !e.empty())
     return fail(kExitUsage, e);
+  if (const std::string e = require_interface(o); !e.empty()) return fail(kExitUsage, e);
   static rt::can::Node node;  // large; static so it is not on the stack
   if (const rt::can::NodeError e = rt::can::node_init(node, source.core(), node_config(o));
       e != rt::can::NodeError::Ok)

@@ -74,7 +74,6 @@ bool takes_value(std::string_view name) {
 }
 
 std::string check(const Options& o, bool builtin_model) {
-  if (o.interface.empty()) return "--can IFACE is required (e.g. --can can0)";
   if (!builtin_model && o.model.empty()) return "--model MODEL.json is required";
   if (o.node == o.arm_node)
     return "--node and --arm-node are both " + std::to_string(o.node) + ": they must differ";
@@ -82,6 +81,10 @@ std::string check(const Options& o, bool builtin_model) {
 }
 
 }  // namespace
+
+std::string require_interface(const Options& o) {
+  return o.interface.empty() ? "--can IFACE is required (e.g. --can can0)" : std::string();
+}
 
 ParseResult parse_options(int argc, const char* const* argv, bool builtin_model) {
   ParseResult r;

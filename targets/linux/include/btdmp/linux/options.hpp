@@ -47,7 +47,10 @@ struct ParseResult {
 };
 
 // argv[0] is the program; `builtin_model`: the tables are linked in, so --model is refused.
+// A missing --can is not checked here but by require_interface(), which the program calls after
+// loading the model: `btdmp-controller --model missing.json` names the missing file.
 ParseResult parse_options(int argc, const char* const* argv, bool builtin_model);
+std::string require_interface(const Options& o);  // "" when --can was given
 std::string usage(const std::string& program, bool builtin_model);
 
 // The period the options ask for: --period-us, else the bus's default rate (docs/can.md,
