@@ -244,7 +244,12 @@ void on_accepted(ControllerNode& n, const Frame& frame, Part part, std::uint64_t
       break;
     case Part::Command: {
       CommandMsg cmd{};
-      if (decode_command(link, frame, cmd) == CodecError::Ok) handle_command(n, cmd, out);
+      if (decode_command(link, frame, cmd) != CodecError::Ok) break;
+      const RunState before = n.state;
+      handle_command(n, cmd, out);
+      // The SYNC timeout runs while moving: SYNCs that paused while stopped or holding (an arm
+      // in lockstep waits for the Start's answer) are no fault once a Start or reset resumes.
+      if (before != RunState::Running && n.state == RunState::Running) n.last_sync_seen_us = now_us;
       break;
     }
     case Part::HeartbeatArm:
@@ -293,6 +298,9 @@ NodeError node_init(ControllerNode& n, ControllerCore& core, const NodeConfig& c
 }
 
 void node_receive(ControllerNode& n, const Frame& frame, std::uint64_t now_us, Outbox& out) {
+  // Free-running: the node's clock is the target's, so feedback is stamped with its arrival time
+  // (the last cycle's time is 0 before the first cycle: that feedback would be stale at once).
+  if (n.config.pacing == Pacing::FreeRunning && now_us > n.clock_us) n.clock_us = now_us;
   Part part = Part::Count_;
   const RxResult r = receive(n.rx, frame, &part);
   if (rx_accepted(r)) {

@@ -17,7 +17,7 @@ namespace {
 constinit rt::ControllerCore core{};
 constinit rt::NodeState nodes[fw_capacity.nodes > 0 ? fw_capacity.nodes : 1]{};
 constinit rt::Trace<fw_capacity.trace> trace{};
-constinit can::Node node{};
+constinit can::ControllerNode node{};
 constinit can::Outbox outbox{};
 fw::PortStatus last_status{};
 
