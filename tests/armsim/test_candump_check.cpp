@@ -226,3 +226,39 @@ TEST_CASE("can-check: setpoints beyond the speed or acceleration limit are count
   CHECK(armsim::limit_violations(sp, rt::Limits{}, 0.002, can::Bus::Fd) ==
         std::vector<std::size_t>{4});
 }
+
+TEST_CASE("can-check: the SYNC periods from the last accepted feedback to a stale-input EMCY",
+          "[armsim]") {
+  const can::Link link{};
+  can::TxState tx{};
+  std::vector<armsim::LogFrame> log;
+  auto add = [&](const can::Frame& f) {
+    armsim::LogFrame lf;
+    lf.frame = f;
+    log.push_back(lf);
+  };
+  can::Frame f{};
+  auto sync = [&](std::uint8_t n) {
+    REQUIRE(can::encode_sync(n, f) == can::CodecError::Ok);
+    add(f);
+  };
+  can::FeedbackMsg fb{};
+  fb.quaternion[0] = 1;
+  can::FrameSet set{};
+  REQUIRE(can::encode_feedback(link, fb, tx, set) == can::CodecError::Ok);
+  add(set.frames[0]);
+  for (std::uint8_t k = 1; k <= 4; ++k) sync(k);
+  // A feedback the controller rejects (bad CRC) does not reset the count.
+  REQUIRE(can::encode_feedback(link, fb, tx, set) == can::CodecError::Ok);
+  set.frames[0].data[5] ^= 1;
+  add(set.frames[0]);
+  for (std::uint8_t k = 5; k <= 12; ++k) sync(k);
+  REQUIRE(can::encode_emcy(
+              link, can::Part::EmcyController,
+              can::EmcyMsg{0x1000, 1, static_cast<std::uint8_t>(rt::Fault::StaleInput), 12},
+              f) == can::CodecError::Ok);
+  add(f);
+  CHECK(armsim::check_log(log, link, armsim::protocol_dbc()).stale_hold_cycles == 12);
+  log.pop_back();
+  CHECK(armsim::check_log(log, link, armsim::protocol_dbc()).stale_hold_cycles == -1);
+}

@@ -133,15 +133,16 @@ function(canvm_add_fault name)
 endfunction()
 canvm_add_fault("10 % random frame loss (under the watchdog: succeeds without reset)"
                 "BRIDGE=--seed 1 --rule drop:any:0.1" EXPECT_EMCY=any)
-canvm_add_fault("20 ms feedback blackout at 2 s"
-                "BRIDGE=--clock-from 0x181 --rule drop:0x302@2000+20" EXPECT_SUCCESS=any)
-canvm_add_fault("corrupted feedback CRCs for 100 ms"
-                "BRIDGE=--clock-from 0x181 --rule corrupt:0x302@2000+100" EXPECT_SUCCESS=any)
-canvm_add_fault("stale, replayed feedback alive counters for 100 ms"
-                "BRIDGE=--clock-from 0x181 --rule replay:0x302@2000+100" EXPECT_SUCCESS=any)
-canvm_add_fault("wrong feedback lengths for 100 ms"
-                "BRIDGE=--clock-from 0x181 --rule length:0x302@2000+100" EXPECT_SUCCESS=any)
+canvm_add_fault("20 ms feedback blackout at 2 s: holds at the watchdog, succeeds after reset"
+                "BRIDGE=--clock-from 0x181 --rule drop:0x302@2000+20" ARMSIM_ARGS=--reset-faults)
+canvm_add_fault("corrupted feedback CRCs for 100 ms: holds, succeeds after reset"
+                "BRIDGE=--clock-from 0x181 --rule corrupt:0x302@2000+100" ARMSIM_ARGS=--reset-faults)
+canvm_add_fault("stale, replayed feedback alive counters for 100 ms: holds, succeeds after reset"
+                "BRIDGE=--clock-from 0x181 --rule replay:0x302@2000+100" ARMSIM_ARGS=--reset-faults)
+canvm_add_fault("wrong feedback lengths for 100 ms: holds, succeeds after reset"
+                "BRIDGE=--clock-from 0x181 --rule length:0x302@2000+100" ARMSIM_ARGS=--reset-faults)
 canvm_add_fault("a flood of an unknown id (0x010) every 0.2 ms"
                 "FLOOD=-I 010 -L 8 -D r -g 0.2" EXPECT_EMCY=any)
-canvm_add_fault("the controller's interface down for 50 ms at 3 s"
-                "BRIDGE=--seed 1" "UPDOWN=3 0.05" LOG_IF=vcan1 ARM_IF=vcan1 EXPECT_SUCCESS=any)
+canvm_add_fault("the controller's interface down for 50 ms at 3 s: holds, succeeds after reset"
+                "BRIDGE=--seed 1" "UPDOWN=3 0.05" LOG_IF=vcan1 ARM_IF=vcan1
+                ARMSIM_ARGS=--reset-faults)

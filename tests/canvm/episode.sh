@@ -12,6 +12,9 @@
 #   FLOOD      cangen arguments run on ARM_IF during the episode (e.g. "-g 0 -I r -L r")
 #   UPDOWN     "T D": take UPDOWN_IF (default CTRL_IF) down at T s after armsim starts, for D s
 #   LOG_IF     the interface candump logs (default CTRL_IF)
+#   ARMSIM_ARGS more armsim arguments (e.g. "--reset-faults": the arm's supervisor sends
+#              ResetFault 50 cycles after a reported fault)
+#   WATCHDOG_CYCLES the controller's watchdog in periods (btdmp-controller's default, 10)
 #   FAULT      set: a fault test (below); EXPECT_SUCCESS 1 (default), 0 or any; EXPECT_EMCY 1
 #              (default) or any
 # Checks, clean episode: armsim exits 0 printing "success 1" last; the controller exits 0 on
@@ -19,7 +22,10 @@
 # setpoints, and as many setpoints as SYNCs (one setpoint per SYNC).
 # Checks, fault test: no process dies of a signal or errs (armsim 0 or 1, controller 0, bridge
 # 0); the controller sent an EMCY frame (0x081, CiA 301) unless EXPECT_EMCY=any; armsim's verdict
-# is EXPECT_SUCCESS; can-check's report on the controller's side of the bus is kept in /out.
+# is EXPECT_SUCCESS; no setpoint beyond the controller's speed and acceleration limits
+# (can-check's limit_violations, from the log); a stale-input hold reported within 2 periods of
+# the watchdog (can-check's stale_hold_cycles); resumption only after a ResetFault is armsim's
+# (--reset-faults) and can_node's behaviour, tested on the host (tests/can, tests/armsim).
 set -u
 MODEL=${MODEL:-/data/model.json}
 BUS=${BUS:-fd}
@@ -63,13 +69,18 @@ if [ -n "${BRIDGE:-}" ]; then
   wait_receiver "$ARM_IF" "$before"
 fi
 before=$(receivers "$CTRL_IF")
-btdmp-controller --can "$CTRL_IF" --model "$MODEL" --bus "$BUS" --pace "$PACE" >controller.txt 2>&1 &
+# SYNC gaps of 56 and 122 ms were seen under TCG right after Start: a 1 s SYNC timeout keeps a
+# slow emulator from looking like a lost bus master.
+btdmp-controller --can "$CTRL_IF" --model "$MODEL" --bus "$BUS" --pace "$PACE" \
+  --sync-timeout-us 1000000 >controller.txt 2>&1 &
 ctrl=$!
 wait_receiver "$CTRL_IF" "$before"  # the controller listens before the arm sends Start
 sleep 0.2  # and has loaded its model
 
 set -- --can "$ARM_IF" --scenario "$SCENARIO" --model "$MODEL" --bus "$BUS"
 for d in ${DISTURB:-}; do set -- "$@" --disturb "$d"; done
+# shellcheck disable=SC2086  # a list of arguments
+set -- "$@" ${ARMSIM_ARGS:-}
 flood=
 if [ -n "${FLOOD:-}" ]; then
   # shellcheck disable=SC2086
@@ -122,6 +133,14 @@ else
   what="armsim ends with a verdict, not a crash (exit $arm_rc)" check [ "$arm_rc" = 0 -o "$arm_rc" = 1 ]
   [ -n "$bridge" ] && what="the bridge exits 0 (got $bridge_rc)" check [ "$bridge_rc" = 0 ]
   what="can-check ran to the end (exit $check_rc; signals are >= 128)" check [ "$check_rc" -lt 128 ]
+  what="can-check: limit_violations 0 (got '$(field limit_violations)')" \
+    check [ "$(field limit_violations)" = 0 ]
+  stale=$(sed -n 's/^stale_hold_cycles \(-*[0-9]*\)$/\1/p' check.txt)
+  wd=${WATCHDOG_CYCLES:-10}
+  if [ -n "$stale" ] && [ "$stale" -ge 0 ]; then
+    what="stale-input hold within 2 periods of the watchdog ($stale periods, watchdog $wd)" \
+      check [ "$stale" -ge "$wd" -a "$stale" -le $((wd + 2)) ]
+  fi
   [ "$EXPECT_EMCY" = 1 ] && what="the controller sent an EMCY frame (0x081)" check grep -q ' 081#' bus.log
   case $EXPECT_SUCCESS in
     1 | 0) what="armsim's verdict is 'success $EXPECT_SUCCESS' (got '$verdict')" \

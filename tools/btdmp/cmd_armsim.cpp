@@ -118,7 +118,8 @@ int run_can_check(const LogArgs& a) {
   if (!r.started) std::cerr << "can-check: no Start command in the log\n";
   std::printf("frames %u\ne2e_errors %u\ninvalid_frames %u\nextra_setpoints %u\n", r.frames,
               r.e2e_errors, r.invalid_frames, r.extra_setpoints);
-  std::printf("limit_violations %u\n", r.limit_violations);
+  std::printf("limit_violations %u\nstale_hold_cycles %d\n", r.limit_violations,
+              r.stale_hold_cycles);
   std::printf("sync %u\nsetpoints %u\nmissing_setpoints %u\n", r.sync, r.setpoints,
               r.missing_setpoints);
   return r.ok() ? 0 : 1;

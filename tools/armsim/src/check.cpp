@@ -1,5 +1,6 @@
 // btdmp can-check: every frame of a log against the codec and the DBC, E2E per role, and the
 // setpoint period under SYNC pacing (check.hpp, docs/can.md "btdmp can-check").
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -98,6 +99,7 @@ class Checker {
       : link_(link), db_(db), limits_(limits), period_us_(period_us) {
     can::receiver_init(controller_rx_, link, can::Role::Controller, 1);
     can::receiver_init(arm_rx_, link, can::Role::Arm, 1);
+    can::receiver_init(node_rx_, link, can::Role::Controller, rt::can::NodeConfig{}.max_delta);
     can::assembler_init(setpoint_, can::setpoint_parts(link));
   }
   void frame(const LogFrame& lf, std::size_t line);
@@ -124,10 +126,13 @@ class Checker {
   bool valid(const LogFrame& lf, can::Part part, std::size_t line);
   void e2e(const can::Frame& f, can::Part part, std::size_t line);
   void period(const can::Frame& f, can::Part part, std::size_t line);
+  void watchdog(const can::Frame& f, can::Part part);
 
   can::Link link_;
   const dbc::Database& db_;
   can::Receiver controller_rx_{}, arm_rx_{};
+  can::Receiver node_rx_{};          // as the controller's node receives (its max_delta)
+  std::int32_t since_feedback_ = 0;  // SYNCs since the last feedback node_rx_ accepted
   can::Assembler setpoint_{};
   can::SetpointMsg building_{};
   std::vector<can::SetpointMsg> setpoints_;
@@ -197,10 +202,25 @@ void Checker::period(const can::Frame& f, can::Part part, std::size_t line) {
   }
 }
 
+// What the controller saw of the feedback, and when it reported a stale-input hold.
+void Checker::watchdog(const can::Frame& f, can::Part part) {
+  if (part == can::Part::Sync) {
+    ++since_feedback_;
+  } else if (can::feedback_parts(link_) & can::part_bit(part)) {
+    if (can::rx_accepted(can::receive(node_rx_, f, nullptr))) since_feedback_ = 0;
+  } else if (part == can::Part::EmcyController) {
+    can::EmcyMsg e{};
+    if (can::decode_emcy(link_, f, e) == can::CodecError::Ok &&
+        e.fault == static_cast<std::uint8_t>(rt::Fault::StaleInput))
+      r_.stale_hold_cycles = std::max(r_.stale_hold_cycles, since_feedback_);
+  }
+}
+
 void Checker::frame(const LogFrame& lf, std::size_t line) {
   ++r_.frames;
   const can::Part part = lf.frame.flags & can::kFlagExtended ? can::Part::Count_
                                                              : can::part_for_id(link_, lf.frame.id);
+  if (part != can::Part::Count_ && !lf.error_frame && !lf.remote) watchdog(lf.frame, part);
   if (!valid(lf, part, line)) return;
   e2e(lf.frame, part, line);
   period(lf.frame, part, line);

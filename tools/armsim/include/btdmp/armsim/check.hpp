@@ -25,8 +25,11 @@ struct CheckReport {
   std::uint32_t missing_setpoints = 0;  // SYNC periods without a setpoint
   std::uint32_t extra_setpoints = 0;    // setpoints beyond one in a SYNC period
   std::uint32_t limit_violations = 0;   // setpoints beyond the controller's limits (below)
-  bool started = false;                 // a Start command was seen
-  std::vector<std::string> problems;    // the first few findings, "line N: ..."
+  // Stale-input holds: SYNC periods from the last feedback the controller could accept (E2E as
+  // its receiver checks it) to its EMCY reporting Fault::StaleInput; the largest, -1 = none.
+  std::int32_t stale_hold_cycles = -1;
+  bool started = false;               // a Start command was seen
+  std::vector<std::string> problems;  // the first few findings, "line N: ..."
   bool ok() const {
     return started && sync > 0 && e2e_errors == 0 && invalid_frames == 0 &&
            missing_setpoints == 0 && extra_setpoints == 0 && limit_violations == 0;
