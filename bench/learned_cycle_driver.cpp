@@ -55,8 +55,17 @@ int replay(const sim::SimModel& model, const char* path, const char* flags_path)
   rt::Trace<256> trace;
   rt::Capacity cap = rt::required_capacity(m);
   cap.trace = 256;
+  // A tick memo as Controller<C> has one, sized from the model.
+  std::vector<rt::NodeState> before(m.node_count);
+  std::vector<rt::TraceEvent> events(2u * m.node_count + 2u);
+  rt::TickMemo memo;
+  memo.before = before.data();
+  memo.capacity = m.node_count;
+  memo.events = events.data();
+  memo.event_capacity = static_cast<std::uint16_t>(events.size());
   rt::ControllerCore core;
-  const rt::Storage storage{nodes.data(), static_cast<std::uint32_t>(nodes.size()), &trace.log};
+  const rt::Storage storage{nodes.data(), static_cast<std::uint32_t>(nodes.size()), &trace.log,
+                            &memo};
   if (!rt::init(core, m, cap, config, storage).ok()) throw std::runtime_error("init failed");
   std::vector<rt::Outputs> outs(cycles.size());
   for (std::size_t k = 0; k < cycles.size(); ++k) rt::step(core, cycles[k].in, outs[k]);

@@ -413,7 +413,7 @@ namespace {
 bool same_inputs(const Model& model, const TickContext& ctx, const TickMemo& m) {
   const ActionSlot* slot = ctx.slot;
   if (slot == nullptr || slot->requested != m.requested || slot->request_seq != m.request_seq ||
-      slot->active_seq != m.active_seq || slot->progress != m.progress) {
+      slot->active_seq != m.active_seq || slot->progress != m.progress || ctx.trace != m.trace) {
     return false;
   }
   if (m.reads_time && ctx.now_ms != m.now_ms) {
@@ -429,7 +429,38 @@ void remember_inputs(const Model& model, const TickContext& ctx, TickMemo& m) {
   m.active_seq = ctx.slot->active_seq;
   m.progress = ctx.slot->progress;
   m.now_ms = ctx.now_ms;
+  m.trace = ctx.trace;
   std::memcpy(m.features, ctx.features, sizeof(real) * model.feature_count);
+}
+
+// Events pushed to `log` since it held `size` events with `dropped` overwritten.
+std::uint32_t pushed_since(const TraceLog& log, std::uint16_t size, std::uint32_t dropped) {
+  return (log.size - size) + (log.dropped - dropped);
+}
+
+// Copies the last `count` events of `log` into the memo; false when they do not all fit (or
+// some were overwritten within the tick), so the tick cannot be replayed.
+bool keep_events(const TraceLog& log, std::uint32_t count, TickMemo& m) {
+  if (count > m.event_capacity || count > log.size) {
+    return false;
+  }
+  for (std::uint32_t i = 0; i < count; ++i) {
+    m.events[i] = log.at(static_cast<std::uint16_t>(log.size - count + i));
+  }
+  m.event_count = static_cast<std::uint16_t>(count);
+  return true;
+}
+
+bool same_owner_and_counts(const ActionSlot& a, const ActionSlot& b) {
+  return a.requested == b.requested && a.node == b.node && a.request_seq == b.request_seq &&
+         a.started == b.started && a.halted == b.halted;
+}
+
+bool has_timeout(const Model& model) {
+  for (std::uint32_t i = 0; i < model.node_count; ++i) {
+    if (model.nodes[i].kind == NodeKind::Timeout) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -444,6 +475,8 @@ Status tick_memo(const Model& model, NodeState* states, const TickContext& ctx, 
   if (memo.fixed_point && same_inputs(model, ctx, memo) &&
       std::memcmp(states, memo.before, bytes) == 0) {
     ++memo.skipped;
+    // What the repeated tick pushed, stamped with this tick's cycle.
+    if (ctx.trace != nullptr) ctx.trace->push_stamped(memo.events, memo.event_count, ctx.cycle);
     return memo.root;
   }
   std::memcpy(memo.before, states, bytes);
@@ -454,20 +487,21 @@ Status tick_memo(const Model& model, NodeState* states, const TickContext& ctx, 
 
   memo.root = tick(model, states, ctx);
 
-  const ActionSlot& after = *ctx.slot;
-  memo.fixed_point = after.requested == slot_before.requested && after.node == slot_before.node &&
-                     after.request_seq == slot_before.request_seq &&
-                     after.started == slot_before.started && after.halted == slot_before.halted &&
-                     (ctx.trace == nullptr ||
-                      (ctx.trace->size == trace_size && ctx.trace->dropped == trace_dropped)) &&
-                     std::memcmp(states, memo.before, bytes) == 0;
+  memo.event_count = 0;
+  memo.fixed_point =
+      same_owner_and_counts(*ctx.slot, slot_before) &&
+      std::memcmp(states, memo.before, bytes) == 0 &&
+      (ctx.trace == nullptr ||
+       keep_events(*ctx.trace, pushed_since(*ctx.trace, trace_size, trace_dropped), memo));
   if (memo.fixed_point) {  // whether now_ms is an input: only needed when the next may skip
-    memo.reads_time = false;
-    for (std::uint32_t i = 0; i < n; ++i) {
-      memo.reads_time = memo.reads_time || model.nodes[i].kind == NodeKind::Timeout;
-    }
+    memo.reads_time = has_timeout(model);
   }
   return memo.root;
+}
+
+void forget(TickMemo& memo) {
+  memo.fixed_point = false;
+  memo.event_count = 0;
 }
 
 void halt(const Model& model, NodeState* states, const TickContext& ctx) {

@@ -259,6 +259,8 @@ InitResult init(ControllerCore& c, const Model& model, const Capacity& capacity,
   c.dt = static_cast<real>(config.period_us) * real(1e-6);
   c.nodes = storage.nodes;
   c.trace = storage.trace;
+  c.memo = storage.memo;
+  if (c.memo != nullptr) forget(*c.memo);
   c.slot = ActionSlot{};
   c.pos_dims = pos_dims;
   c.has_orientation = model.dmp_count > 0 && model.dmps[0].has_orientation;
@@ -317,7 +319,10 @@ StepResult step(ControllerCore& c, const Inputs& in, Outputs& out) {
     }
     // A countdown, not cycle % divisor: the schedule stays regular across the counter's wrap.
     if (c.bt_countdown == 0) {
-      c.root_status = tick(*c.model, c.nodes, tick_context(c, features));
+      const TickContext ctx = tick_context(c, features);
+      // The memo skips a tick that would repeat the last one exactly (bt.hpp, tick_memo()).
+      c.root_status = c.memo != nullptr ? tick_memo(*c.model, c.nodes, ctx, *c.memo)
+                                        : tick(*c.model, c.nodes, ctx);
       c.bt_countdown = c.config.bt_divisor;
     }
     --c.bt_countdown;

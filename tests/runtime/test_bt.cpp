@@ -354,3 +354,41 @@ TEST_CASE("Condition compares its feature", "[bt]") {
 
 }  // namespace
 }  // namespace bt_test
+
+// TraceLog::push_stamped (what a skipped tick pushes) against push() one event at a time, from
+// every fill level of a small ring, wrapping and dropping.
+TEST_CASE("push_stamped gives the log that push() one event at a time gives", "[trace][memo]") {
+  using btdmp::rt::Trace;
+  using btdmp::rt::TraceEvent;
+  using btdmp::rt::TraceKind;
+  TraceEvent src[9];
+  for (std::uint16_t i = 0; i < 9; ++i) {
+    src[i] = TraceEvent{100u + i, TraceKind::NodeStatus, static_cast<std::uint8_t>(i % 4), i};
+  }
+  for (std::uint16_t before = 0; before < 12; ++before) {
+    for (std::uint16_t count = 0; count <= 9; ++count) {
+      Trace<5> a;
+      Trace<5> b;
+      for (std::uint16_t i = 0; i < before; ++i) {
+        a.log.push(TraceEvent{i, TraceKind::Fault, 1, 0});
+        b.log.push(TraceEvent{i, TraceKind::Fault, 1, 0});
+      }
+      for (std::uint16_t i = 0; i < count; ++i) {
+        TraceEvent e = src[i];
+        e.cycle = 7;
+        a.log.push(e);
+      }
+      b.log.push_stamped(src, count, 7);
+      INFO("before " << before << " count " << count);
+      REQUIRE(a.log.next == b.log.next);
+      REQUIRE(a.log.size == b.log.size);
+      REQUIRE(a.log.dropped == b.log.dropped);
+      for (std::uint16_t i = 0; i < a.log.size; ++i) {
+        REQUIRE(a.log.at(i).cycle == b.log.at(i).cycle);
+        REQUIRE(a.log.at(i).kind == b.log.at(i).kind);
+        REQUIRE(a.log.at(i).value == b.log.at(i).value);
+        REQUIRE(a.log.at(i).id == b.log.at(i).id);
+      }
+    }
+  }
+}

@@ -1,5 +1,6 @@
 // The control cycle on the reference model: what it commands, how it switches, how it faults.
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -340,5 +341,81 @@ TEST_CASE("Timeout runs on the controller's own millisecond clock, also at a per
     const rt::StepResult r = ctl.step(in, out);
     CHECK(r == (k < 17 ? rt::StepResult::Running : rt::StepResult::Failure));
     in.now_us += 300;
+  }
+}
+
+namespace {
+
+// A controller with no tick memo: every tick runs the whole tree (host Storage without `memo`).
+struct PlainController {
+  rt::ControllerCore core{};
+  rt::NodeState nodes[test::kReferenceCapacity.nodes]{};
+  rt::Trace<test::kReferenceCapacity.trace> trace{};
+  rt::InitResult init(const rt::Model& m, const rt::Config& c) {
+    return rt::init(core, m, test::kReferenceCapacity, c,
+                    rt::Storage{nodes, test::kReferenceCapacity.nodes, &trace.log, nullptr});
+  }
+};
+
+bool same_trace(const rt::TraceLog& a, const rt::TraceLog& b) {
+  if (a.size != b.size || a.dropped != b.dropped || a.next != b.next) return false;
+  for (std::uint16_t i = 0; i < a.size; ++i) {
+    const rt::TraceEvent& x = a.at(i);
+    const rt::TraceEvent& y = b.at(i);
+    if (x.cycle != y.cycle || x.kind != y.kind || x.value != y.value || x.id != y.id) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+// Controller<C> ticks with its memo; the same controller without one must give the same outputs,
+// step results and trace every cycle, while features flip now and then (both roots, short DMPs
+// so that actions finish, switch and repeat).
+TEST_CASE("the controller's tick memo changes no output and no trace event", "[memo]") {
+  for (const bool reactive : {false, true}) {
+    rt::Config c = loose_config();
+    c.tau_scale = rt::real(0.01);  // 50 ms DMPs: many starts and finishes
+    c.bt_divisor = reactive ? 1 : 2;
+    Ctl memo;
+    PlainController plain;
+    const rt::Model& m = test::reference_model(reactive);
+    REQUIRE(memo.init(m, c) == rt::InitError::Ok);
+    REQUIRE(plain.init(m, c) == rt::InitError::Ok);
+    rt::Inputs in{};
+    for (int i = 0; i < 3; ++i) in.position[i] = test::kReferenceStart[i];
+    for (int i = 0; i < 4; ++i) in.quaternion[i] = test::kReferenceStart[3 + i];
+    std::uint32_t seed = 12345u;
+    auto next = [&seed] { return seed = seed * 1664525u + 1013904223u; };
+    int switches = 0;
+    std::uint16_t last_action = rt::kNoAction;
+    for (int k = 0; k < 20000; ++k) {
+      if (next() % 200 == 0) {
+        const std::uint32_t f = next() % 6;
+        in.features[f] = in.features[f] > rt::real(0.5) ? 0 : 1;
+      }
+      in.now_us += 1000;
+      in.stamp_us = in.now_us;
+      rt::Outputs a{};
+      rt::Outputs b{};
+      const rt::StepResult ra = memo.step(in, a);
+      const rt::StepResult rb = rt::step(plain.core, in, b);
+      INFO("reactive " << reactive << " cycle " << k);
+      REQUIRE(ra == rb);
+      REQUIRE(std::memcmp(&a, &b, sizeof a) == 0);
+      REQUIRE(same_trace(memo.trace(), plain.trace.log));
+      switches += a.active_action != last_action;
+      last_action = a.active_action;
+      if (ra == rt::StepResult::Fault) {  // e.g. NoProgress: clear both and go on
+        memo.clear_fault();
+        rt::clear_fault(plain.core);
+      }
+      if (ra == rt::StepResult::Success || ra == rt::StepResult::Failure) {
+        in.features[next() % 6] = 1;  // keep something applicable
+      }
+    }
+    // It did skip ticks (most: features change every 200 cycles on average).
+    CHECK(memo.core().memo->skipped > 10000u / c.bt_divisor);
+    CHECK(switches > 100);  // and actions did start, finish and switch meanwhile (468 / 704 seen)
   }
 }

@@ -71,38 +71,50 @@ struct TickContext {
 Status tick(const Model& model, NodeState* states, const TickContext& ctx);
 
 // What tick_memo() remembers of the last tick: the states it started from, the inputs it read,
-// and whether it was a fixed point (it changed no node state, slot field or trace). The caller
-// owns the storage (TickMemoStorage<N> below, N >= model.node_count).
+// whether it was a fixed point (it left the node states and the slot as it found them) and the
+// trace events it pushed, which a skipped tick pushes again. The caller owns the storage
+// (TickMemoStorage<N> below, N >= model.node_count).
 struct TickMemo {
-  NodeState* before;       // capacity entries
-  std::uint16_t capacity;  // a larger tree is ticked plainly, never skipped
-  bool fixed_point;        // the last tick changed nothing; the inputs below are what it read
-  bool reads_time;         // the tree has a Timeout, so now_ms is an input
-  Status root;             // what the last tick returned
-  std::uint32_t skipped;   // ticks skipped so far (diagnostics)
-  std::uint32_t now_ms;
-  std::uint16_t requested, request_seq, active_seq;
-  Status progress;
-  real features[kMaxFeatures];
+  NodeState* before = nullptr;       // capacity entries
+  std::uint16_t capacity = 0;        // a larger tree is ticked plainly, never skipped
+  TraceEvent* events = nullptr;      // event_capacity entries: the last tick's trace events
+  std::uint16_t event_capacity = 0;  // a tick that pushes more is not skipped the next time
+  std::uint16_t event_count = 0;     // events the last tick pushed (cycle stamps are replaced)
+  const TraceLog* trace = nullptr;   // the trace the last tick pushed to (a skip needs the same)
+  bool fixed_point = false;          // the last tick changed nothing; inputs below are what it read
+  bool reads_time = false;           // the tree has a Timeout, so now_ms is an input
+  Status root = Status::Idle;        // what the last tick returned
+  std::uint32_t skipped = 0;         // ticks skipped so far (diagnostics)
+  std::uint32_t now_ms = 0;
+  std::uint16_t requested = 0, request_seq = 0, active_seq = 0;
+  Status progress = Status::Idle;
+  real features[kMaxFeatures] = {};
 };
 
-template <std::uint16_t N>
+// A fixed-point tick pushes at most two events per node in the trees seen (a condition goes
+// Success or Failure, then Idle when its composite resets); E bounds what is replayed.
+template <std::uint16_t N, std::uint16_t E = 2 * N + 2>
 struct TickMemoStorage {
-  NodeState before[N > 0 ? N : 1];
-  TickMemo memo{before, N, false, false, Status::Idle, 0, 0, 0, 0, 0, Status::Idle, {}};
-  TickMemoStorage() = default;
+  NodeState before[N > 0 ? N : 1] = {};
+  TraceEvent events[E > 0 ? E : 1] = {};
+  TickMemo memo{before, N, events, E};
+  constexpr TickMemoStorage() = default;
   TickMemoStorage(const TickMemoStorage&) = delete;
   TickMemoStorage& operator=(const TickMemoStorage&) = delete;
 };
 
 // tick() that skips the work when it cannot change anything: the last tick was a fixed point,
 // it started from the node states there are now, and the inputs it reads are unchanged
-// (features, slot requested/request_seq/active_seq/progress, now_ms if the tree has a Timeout).
-// tick() is a function of exactly those, so a skipped tick returns what tick() would, leaves
-// the same states and slot, and pushes the same (no) trace events. Costs a copy and compare of
-// the node states on a tick that is not skipped. Any outside change (halt(), reset(), the
-// motion layer) is seen by the comparisons; no invalidation is needed.
+// (features, slot requested/request_seq/active_seq/progress, now_ms if the tree has a Timeout,
+// and the trace it pushes to). tick() is a function of exactly those, so a skipped tick returns
+// what tick() would, leaves the same states and slot, and pushes the same trace events (those
+// the last tick pushed, stamped with ctx.cycle). Costs a copy and compare of the node states on
+// a tick that is not skipped. Any outside change (halt(), reset(), the motion layer) is seen by
+// the comparisons; no invalidation is needed.
 Status tick_memo(const Model& model, NodeState* states, const TickContext& ctx, TickMemo& memo);
+
+// Forgets the last tick, so that the next tick_memo() ticks (init: no stale memo across models).
+void forget(TickMemo& memo);
 
 // Halts every node: all statuses to Idle (one NodeStatus event per change, node order), and
 // slot->requested = slot->node = kNoAction. SequenceWithMemory keeps its cursor, as in

@@ -107,6 +107,7 @@ struct ControllerCore {
   real dt = real(0.001);  // period_us in seconds, for the integrator (computed at init)
   NodeState* nodes = nullptr;
   TraceLog* trace = nullptr;
+  TickMemo* memo = nullptr;  // when set, the tree is ticked with tick_memo() (docs/controller.md)
   ActionSlot slot{};
   DmpState dmp{};
   DmpDim dims[kMaxPosDims + 3] = {};
@@ -138,13 +139,15 @@ struct ControllerCore {
   std::uint32_t repeats = 0;                // ineffective repeats of it in a row
 };
 
-// Storage the caller provides: one NodeState per node (at least model.node_count) and an
-// optional trace. The template Controller below provides it from a Capacity; a host tool that
+// Storage the caller provides: one NodeState per node (at least model.node_count), an optional
+// trace and an optional tick memo (without one every tick runs the whole tree; the results are
+// the same either way). The template Controller below provides it from a Capacity; a host tool that
 // runs models of any size can size it from the model instead (required_capacity()).
 struct Storage {
   NodeState* nodes = nullptr;
   std::uint32_t node_capacity = 0;
   TraceLog* trace = nullptr;
+  TickMemo* memo = nullptr;  // capacity >= model.node_count, or the memo never skips
 };
 
 InitResult init(ControllerCore& core, const Model& model, const Capacity& capacity,
@@ -162,7 +165,7 @@ class Controller {
   Controller& operator=(const Controller&) = delete;
 
   InitResult init(const Model& model, const Config& config) {
-    return rt::init(core_, model, C, config, Storage{nodes_, C.nodes, &trace_.log});
+    return rt::init(core_, model, C, config, Storage{nodes_, C.nodes, &trace_.log, &memo_.memo});
   }
   StepResult step(const Inputs& in, Outputs& out) { return rt::step(core_, in, out); }
   void clear_fault() { rt::clear_fault(core_); }
@@ -177,6 +180,7 @@ class Controller {
   ControllerCore core_{};
   NodeState nodes_[C.nodes > 0 ? C.nodes : 1]{};
   Trace<C.trace> trace_{};
+  TickMemoStorage<C.nodes> memo_{};
 };
 
 }  // namespace btdmp::rt

@@ -50,6 +50,25 @@ struct TraceLog {
       ++dropped;
     }
   }
+  // Pushes events[0..count) with their cycle replaced by `cycle`: the same log as `count`
+  // push() calls, with the size and drop counts updated once.
+  void push_stamped(const TraceEvent* src, std::uint16_t count, std::uint32_t cycle) {
+    if (capacity == 0) return;
+    std::uint16_t k = next;
+    for (std::uint16_t i = 0; i < count; ++i) {
+      events[k] = src[i];
+      events[k].cycle = cycle;
+      k = static_cast<std::uint16_t>(k + 1 == capacity ? 0 : k + 1);
+    }
+    next = k;
+    const std::uint32_t room = static_cast<std::uint32_t>(capacity - size);
+    if (count <= room) {
+      size = static_cast<std::uint16_t>(size + count);
+    } else {
+      dropped += count - room;
+      size = capacity;
+    }
+  }
   // i = 0 is the oldest event held.
   const TraceEvent& at(std::uint16_t i) const {
     const std::uint32_t first = size < capacity ? 0u : next;
