@@ -63,9 +63,12 @@ int replay(const sim::SimModel& model, const char* path, const char* flags_path)
   memo.capacity = m.node_count;
   memo.events = events.data();
   memo.event_capacity = static_cast<std::uint16_t>(events.size());
+  // And room for every DMP's start constants, as Controller<C> has with C.dmps = dmp_count.
+  std::vector<rt::DmpConstants> constants(m.dmp_count);
   rt::ControllerCore core;
-  const rt::Storage storage{nodes.data(), static_cast<std::uint32_t>(nodes.size()), &trace.log,
-                            &memo};
+  const rt::Storage storage{nodes.data(),     static_cast<std::uint32_t>(nodes.size()),
+                            &trace.log,       &memo,
+                            constants.data(), static_cast<std::uint32_t>(constants.size())};
   if (!rt::init(core, m, cap, config, storage).ok()) throw std::runtime_error("init failed");
   std::vector<rt::Outputs> outs(cycles.size());
   for (std::size_t k = 0; k < cycles.size(); ++k) rt::step(core, cycles[k].in, outs[k]);

@@ -165,6 +165,7 @@ rt::Capacity exact_capacity(const Tables& t, std::size_t depth, std::uint16_t tr
   c.features = static_cast<std::uint16_t>(t.features.size());
   c.trace = trace;
   c.depth = static_cast<std::uint8_t>(depth);
+  c.dmps = static_cast<std::uint16_t>(t.dmps.size());  // init() precomputes their start constants
   return c;
 }
 

@@ -159,7 +159,7 @@ std::string write_header(const Tables& t, const Names& n, const WriteOptions& op
     << "inline constexpr btdmp::rt::Capacity " << n.capacity() << "{.nodes = " << c.nodes
     << ", .basis = " << c.basis << ", .pos_dims = " << static_cast<int>(c.pos_dims)
     << ", .features = " << c.features << ", .trace = " << c.trace
-    << ", .depth = " << static_cast<int>(c.depth) << "};\n"
+    << ", .depth = " << static_cast<int>(c.depth) << ", .dmps = " << c.dmps << "};\n"
     << "inline constexpr std::uint64_t " << n.hash() << " = " << hex64(t.hash) << ";\n"
     << "inline constexpr bool " << n.prefix
     << "_has_orientation = " << (orientation ? "true" : "false") << ";\n\n"

@@ -53,8 +53,9 @@ bool start_dmp(ControllerCore& c) {
   const ActionSpec& act = m.actions[c.action];
   const std::uint16_t id = m.action_dmps[act.first + c.chain_index];
   const Setpoint& cmd = c.safety.command();
-  const DmpStart start{cmd.position,         cmd.velocity, cmd.quaternion,
-                       cmd.angular_velocity, nullptr,      c.config.tau_scale};
+  const DmpConstants* prepared = c.dmp_constants != nullptr ? &c.dmp_constants[id] : nullptr;
+  const DmpStart start{cmd.position, cmd.velocity,       cmd.quaternion, cmd.angular_velocity,
+                       nullptr,      c.config.tau_scale, prepared};
   if (dmp_start(c.dmp, c.dims, kMaxPosDims + 3, m.dmps[id], m.params, start, c.dt) !=
       DmpError::Ok) {
     return false;
@@ -182,6 +183,21 @@ bool config_valid(const Config& config, std::uint8_t pos_dims) {
          limits_valid(config.limits, pos_dims) && config.end_hold_us <= kMaxEndHoldUs;
 }
 
+// Start constants of every DMP into the caller's storage; null when it is too small (or a DMP
+// refuses, which validate() and config_valid() rule out): then each start computes its own.
+const DmpConstants* prepare_dmps(ControllerCore& c, const Storage& storage) {
+  const Model& m = *c.model;
+  if (storage.dmp_constants == nullptr || storage.dmp_capacity < m.dmp_count) return nullptr;
+  for (std::uint16_t d = 0; d < m.dmp_count; ++d) {
+    // c.dims is free at init: the scratch for the basis sums.
+    if (dmp_prepare(storage.dmp_constants[d], m.dmps[d], m.params, c.config.tau_scale, c.dt, c.dims,
+                    kMaxPosDims + 3) != DmpError::Ok) {
+      return nullptr;
+    }
+  }
+  return storage.dmp_constants;
+}
+
 StepResult result_of(const ControllerCore& c) {
   if (c.fault != Fault::None) return StepResult::Fault;
   switch (c.root_status) {
@@ -261,6 +277,7 @@ InitResult init(ControllerCore& c, const Model& model, const Capacity& capacity,
   c.trace = storage.trace;
   c.memo = storage.memo;
   if (c.memo != nullptr) forget(*c.memo);
+  c.dmp_constants = prepare_dmps(c, storage);
   c.slot = ActionSlot{};
   c.pos_dims = pos_dims;
   c.has_orientation = model.dmp_count > 0 && model.dmps[0].has_orientation;

@@ -43,20 +43,16 @@ DmpError check_start(const DmpSpec& spec, const real* params, const DmpStart& st
   return DmpError::Ok;
 }
 
-}  // namespace
-
-DmpError dmp_start(DmpState& st, DmpDim* dims, std::uint8_t dim_capacity, const DmpSpec& spec,
-                   const real* params, const DmpStart& start, real dt) {
-  if (const DmpError e = check_start(spec, params, start, dt, dims, dim_capacity);
-      e != DmpError::Ok) {
-    return e;
-  }
+// The part of a start that does not depend on the start state: constants, the transition, the
+// basis window at s = 1 and the basis sums there (into dims[].acc); returns 1 / their sum.
+real start_constants(DmpState& st, DmpDim* dims, const DmpSpec& spec, const real* params,
+                     real tau_scale, real dt) {
   st = DmpState{};
   st.spec = &spec;
   st.params = params;
   st.dims = dims;
   st.dim_count = dmp_dim_count(spec);
-  st.tau = spec.tau * start.tau_scale;
+  st.tau = spec.tau * tau_scale;
   st.inv_tau = kOne / st.tau;
   st.k = spec.k;
   st.d = real(2) * std::sqrt(spec.k);
@@ -65,7 +61,91 @@ DmpError dmp_start(DmpState& st, DmpDim* dims, std::uint8_t dim_capacity, const 
   st.widths = st.centres + spec.n_basis;
   st.weights = params + spec.weight_offset;
   st.s = kOne;
+  detail::compute_transition(st, spec.alpha, dt);
+  st.full_scan = !detail::reach_monotone(st.centres, st.widths, spec.n_basis);
+  st.basis_hi = st.full_scan ? spec.n_basis : 0;
+  detail::update_window(st, st.s);
+  return detail::accumulate(st, st.s);
+}
 
+bool prepared_for(const DmpConstants* p, const DmpSpec& spec, real tau_scale, real dt) {
+  return p != nullptr && p->spec == &spec && p->tau_scale == tau_scale && p->dt == dt;
+}
+
+// start_constants() from dmp_prepare()'s copy: the same values, bit for bit.
+real copy_constants(DmpState& st, DmpDim* dims, const DmpSpec& spec, const real* params,
+                    const DmpConstants& p) {
+  st = DmpState{};
+  st.spec = &spec;
+  st.params = params;
+  st.dims = dims;
+  st.dim_count = dmp_dim_count(spec);
+  st.tau = p.tau;
+  st.inv_tau = p.inv_tau;
+  st.k = spec.k;
+  st.d = p.d;
+  st.step_dt = p.dt;
+  st.centres = params + spec.basis_offset;
+  st.widths = st.centres + spec.n_basis;
+  st.weights = params + spec.weight_offset;
+  st.s = kOne;
+  for (int i = 0; i < 4; ++i) st.phi[i] = p.phi[i];
+  for (int i = 0; i < 2; ++i) {
+    st.gamma0[i] = p.gamma0[i];
+    st.gamma1[i] = p.gamma1[i];
+  }
+  st.s_decay = p.s_decay;
+  st.phase_rate = p.phase_rate;
+  st.full_scan = p.full_scan;
+  st.basis_lo = p.basis_lo;
+  st.basis_hi = p.basis_hi;
+  for (std::uint8_t i = 0; i < st.dim_count; ++i) dims[i].acc = p.acc[i];
+  return p.inv_sum;
+}
+
+}  // namespace
+
+DmpError dmp_prepare(DmpConstants& out, const DmpSpec& spec, const real* params, real tau_scale,
+                     real dt, DmpDim* scratch, std::uint8_t dim_capacity) {
+  static constexpr real kAny[4] = {1, 0, 0, 0};  // the checks need a start; its values are unused
+  const DmpStart start{kAny, nullptr, kAny, nullptr, nullptr, tau_scale, nullptr};
+  const std::uint8_t cap = dim_capacity < kMaxPosDims + 3 ? dim_capacity : kMaxPosDims + 3;
+  if (const DmpError e = check_start(spec, params, start, dt, scratch, cap); e != DmpError::Ok) {
+    return e;
+  }
+  DmpState st;
+  const real inv_sum = start_constants(st, scratch, spec, params, tau_scale, dt);
+  out = DmpConstants{};
+  out.spec = &spec;
+  out.tau_scale = tau_scale;
+  out.dt = dt;
+  out.tau = st.tau;
+  out.inv_tau = st.inv_tau;
+  out.d = st.d;
+  for (int i = 0; i < 4; ++i) out.phi[i] = st.phi[i];
+  for (int i = 0; i < 2; ++i) {
+    out.gamma0[i] = st.gamma0[i];
+    out.gamma1[i] = st.gamma1[i];
+  }
+  out.s_decay = st.s_decay;
+  out.phase_rate = st.phase_rate;
+  out.full_scan = st.full_scan;
+  out.basis_lo = st.basis_lo;
+  out.basis_hi = st.basis_hi;
+  out.inv_sum = inv_sum;
+  for (std::uint8_t i = 0; i < st.dim_count; ++i) out.acc[i] = scratch[i].acc;
+  return DmpError::Ok;
+}
+
+DmpError dmp_start(DmpState& st, DmpDim* dims, std::uint8_t dim_capacity, const DmpSpec& spec,
+                   const real* params, const DmpStart& start, real dt) {
+  if (const DmpError e = check_start(spec, params, start, dt, dims, dim_capacity);
+      e != DmpError::Ok) {
+    return e;
+  }
+  const real inv_sum = prepared_for(start.prepared, spec, start.tau_scale, dt)
+                           ? copy_constants(st, dims, spec, params, *start.prepared)
+                           : start_constants(st, dims, spec, params, start.tau_scale, dt);
   const real* goal = start.goal_override ? start.goal_override : params + spec.goal_offset;
   for (std::uint8_t i = 0; i < spec.pos_dims; ++i) {
     DmpDim& dim = dims[i];
@@ -84,14 +164,6 @@ DmpError dmp_start(DmpState& st, DmpDim* dims, std::uint8_t dim_capacity, const 
   }
   for (std::uint8_t i = 0; i < st.dim_count; ++i) {
     dims[i].start_offset = dims[i].y0 - dims[i].goal;
-  }
-  detail::compute_transition(st, spec.alpha, dt);
-
-  st.full_scan = !detail::reach_monotone(st.centres, st.widths, spec.n_basis);
-  st.basis_hi = st.full_scan ? spec.n_basis : 0;
-  detail::update_window(st, st.s);
-  const real inv_sum = detail::accumulate(st, st.s);
-  for (std::uint8_t i = 0; i < st.dim_count; ++i) {
     dims[i].u_prev = detail::input(dims[i], st.s, inv_sum);
   }
   return DmpError::Ok;

@@ -93,6 +93,7 @@ TEST_CASE("flatten: conditions, actions, DMP offsets and capacity of the hand mo
   CHECK(t.capacity.features == 3);
   CHECK(t.capacity.trace == gen::kDefaultTrace);
   CHECK(t.capacity.depth == 4);
+  CHECK(t.capacity.dmps == t.dmps.size());
 }
 
 TEST_CASE("flatten: each DMP's parameter block is exactly learn::to_runtime's") {

@@ -91,6 +91,7 @@ TEST_CASE("generated: the compiled tables are the flattened model, bit for bit")
   CHECK(eq_capacity.features == t.capacity.features);
   CHECK(eq_capacity.trace == t.capacity.trace);
   CHECK(eq_capacity.depth == t.capacity.depth);
+  CHECK(eq_capacity.dmps == t.capacity.dmps);
   CHECK(rt::validate(got, eq_capacity) == rt::ModelError::Ok);
 
   REQUIRE(eq_feature_count == t.features.size());

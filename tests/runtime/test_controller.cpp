@@ -419,3 +419,63 @@ TEST_CASE("the controller's tick memo changes no output and no trace event", "[m
     CHECK(switches > 100);  // and actions did start, finish and switch meanwhile (468 / 704 seen)
   }
 }
+
+namespace {
+// The reference capacity with room for every DMP's start constants (init() precomputes them).
+constexpr rt::Capacity prepared_capacity() {
+  rt::Capacity c = test::kReferenceCapacity;
+  c.dmps = 9;
+  return c;
+}
+}  // namespace
+
+// A controller that precomputes every DMP's start constants at init and one that computes them
+// at each start (capacity without room) give the same outputs bit for bit, through many starts
+// from moving states (actions switch mid-motion), at two periods and tau scales.
+TEST_CASE("start constants precomputed at init change no output", "[dmp][prepare]") {
+  const rt::Model& m = test::reference_model(true);
+  REQUIRE(m.dmp_count <= prepared_capacity().dmps);
+  for (const std::uint32_t period : {1000u, 300u}) {
+    rt::Config c = loose_config();
+    c.period_us = period;
+    c.tau_scale = period == 1000 ? rt::real(0.02) : rt::real(0.05);
+    rt::Controller<prepared_capacity()> fast;
+    Ctl plain;
+    REQUIRE(fast.init(m, c) == rt::InitError::Ok);
+    REQUIRE(plain.init(m, c) == rt::InitError::Ok);
+    CHECK(fast.core().dmp_constants != nullptr);
+    CHECK(plain.core().dmp_constants == nullptr);  // C.dmps = 0: computed at each start
+    rt::Inputs in{};
+    for (int i = 0; i < 3; ++i) in.position[i] = test::kReferenceStart[i];
+    for (int i = 0; i < 4; ++i) in.quaternion[i] = test::kReferenceStart[3 + i];
+    std::uint32_t seed = 99u;
+    auto next = [&seed] { return seed = seed * 1664525u + 1013904223u; };
+    const rt::real features[6] = {0, 1, 0, 1, 1, 1};
+    for (int i = 0; i < 6; ++i) in.features[i] = features[i];
+    int starts = 0;
+    std::uint16_t last_dmp = rt::kNoAction;
+    for (int k = 0; k < 20000; ++k) {
+      if (next() % 150 == 0) {
+        const std::uint32_t f = next() % 6;
+        in.features[f] = in.features[f] > rt::real(0.5) ? 0 : 1;
+      }
+      in.now_us += period;
+      in.stamp_us = in.now_us;
+      rt::Outputs a{};
+      rt::Outputs b{};
+      REQUIRE(fast.step(in, a) == plain.step(in, b));
+      INFO("period " << period << " cycle " << k);
+      REQUIRE(std::memcmp(&a, &b, sizeof a) == 0);
+      starts += a.active_dmp != rt::kNoAction && a.active_dmp != last_dmp;
+      last_dmp = a.active_dmp;
+      if (a.fault != Fault::None) {
+        fast.clear_fault();
+        plain.clear_fault();
+      }
+      if (a.status == Status::Success || a.status == Status::Failure) {
+        in.features[next() % 6] = 1;  // keep something applicable
+      }
+    }
+    CHECK(starts > 20);  // DMP starts compared (54 and 25 seen)
+  }
+}

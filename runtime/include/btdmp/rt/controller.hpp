@@ -108,6 +108,9 @@ struct ControllerCore {
   NodeState* nodes = nullptr;
   TraceLog* trace = nullptr;
   TickMemo* memo = nullptr;  // when set, the tree is ticked with tick_memo() (docs/controller.md)
+  // dmp_prepare()'s constants of every DMP of the model, computed at init; null = each start
+  // computes them (storage too small or not given).
+  const DmpConstants* dmp_constants = nullptr;
   ActionSlot slot{};
   DmpState dmp{};
   DmpDim dims[kMaxPosDims + 3] = {};
@@ -148,6 +151,10 @@ struct Storage {
   std::uint32_t node_capacity = 0;
   TraceLog* trace = nullptr;
   TickMemo* memo = nullptr;  // capacity >= model.node_count, or the memo never skips
+  // Optional: room for the start constants of model.dmp_count DMPs, filled by init() (bounded
+  // init work, O(DMPs x bases)) so that a DMP start in step() costs only its state-dependent part.
+  DmpConstants* dmp_constants = nullptr;
+  std::uint32_t dmp_capacity = 0;
 };
 
 InitResult init(ControllerCore& core, const Model& model, const Capacity& capacity,
@@ -165,7 +172,8 @@ class Controller {
   Controller& operator=(const Controller&) = delete;
 
   InitResult init(const Model& model, const Config& config) {
-    return rt::init(core_, model, C, config, Storage{nodes_, C.nodes, &trace_.log, &memo_.memo});
+    return rt::init(core_, model, C, config,
+                    Storage{nodes_, C.nodes, &trace_.log, &memo_.memo, dmp_constants_, C.dmps});
   }
   StepResult step(const Inputs& in, Outputs& out) { return rt::step(core_, in, out); }
   void clear_fault() { rt::clear_fault(core_); }
@@ -181,6 +189,7 @@ class Controller {
   NodeState nodes_[C.nodes > 0 ? C.nodes : 1]{};
   Trace<C.trace> trace_{};
   TickMemoStorage<C.nodes> memo_{};
+  DmpConstants dmp_constants_[C.dmps > 0 ? C.dmps : 1]{};
 };
 
 }  // namespace btdmp::rt

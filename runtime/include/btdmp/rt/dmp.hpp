@@ -65,6 +65,23 @@ constexpr std::uint8_t dmp_dim_count(const DmpSpec& spec) {
   return static_cast<std::uint8_t>(spec.pos_dims + (spec.has_orientation ? 3 : 0));
 }
 
+// What dmp_start() computes that does not depend on the start state: the exact transition,
+// the basis-reach check and the weighted basis sum at s = 1. dmp_prepare() fills it once (e.g.
+// at init, for every DMP of a model) so that a start costs only its state-dependent part; a
+// start with it is bit for bit the start without it.
+struct DmpConstants {
+  const DmpSpec* spec = nullptr;  // the DMP these hold for, with the tau_scale and dt below
+  real tau_scale = 0;
+  real dt = 0;
+  real tau = 0, inv_tau = 0, d = 0;
+  real phi[4] = {}, gamma0[2] = {}, gamma1[2] = {};
+  real s_decay = 0, phase_rate = 0;
+  bool full_scan = false;
+  std::uint16_t basis_lo = 0, basis_hi = 0;  // the window at s = 1
+  real inv_sum = 0;                          // 1 / sum of the bases at s = 1
+  real acc[kMaxPosDims + 3] = {};            // sum_i w_i psi_i per dimension at s = 1
+};
+
 // Where a DMP starts: the current state, so that a switch mid-motion is smooth.
 struct DmpStart {
   const real* position;          // spec.pos_dims values
@@ -73,6 +90,8 @@ struct DmpStart {
   const real* angular_velocity;  // 3 values (rad/s, world frame); null = at rest
   const real* goal_override;     // null = the model's goal; else pos_dims + 4 (w, x, y, z) values
   real tau_scale;                // 1 = as demonstrated, 2 = twice as slow
+  // Optional: dmp_prepare()'s constants; used when they are for this spec, tau_scale and dt.
+  const DmpConstants* prepared = nullptr;
 };
 
 // Reads the current output of a DMP.
@@ -93,6 +112,12 @@ enum class DmpError : std::uint8_t { Ok = 0, TooManyDims, BadStart, BadStep };
 // Starts `spec` (parameters in `params`) from `start`; precomputes the step transition for dt.
 DmpError dmp_start(DmpState& state, DmpDim* dims, std::uint8_t dim_capacity, const DmpSpec& spec,
                    const real* params, const DmpStart& start, real dt);
+
+// Fills `out` for `spec` started with `tau_scale` and stepped by `dt`; `scratch` (dim_capacity
+// entries, at least dmp_dim_count(spec) and at most kMaxPosDims + 3 used) holds the basis sums
+// meanwhile. Errors as dmp_start's. O(n_basis).
+DmpError dmp_prepare(DmpConstants& out, const DmpSpec& spec, const real* params, real tau_scale,
+                     real dt, DmpDim* scratch, std::uint8_t dim_capacity);
 
 // Advances one step of the dt given to dmp_start. Bounded work: O(dims x bases within reach).
 void dmp_step(DmpState& state);

@@ -94,6 +94,9 @@ struct Capacity {
   std::uint16_t features;  // largest feature vector
   std::uint16_t trace;     // trace ring-buffer events
   std::uint8_t depth;      // deepest node nesting (root = 1)
+  // DMPs whose start constants Controller<C>::init() precomputes (docs/controller.md); a model
+  // with more DMPs computes them at each start instead (same results, a costlier start cycle).
+  std::uint16_t dmps = 0;
 };
 
 enum class ModelError : std::uint8_t {
