@@ -444,9 +444,12 @@ bool keep_events(const TraceLog& log, std::uint32_t count, TickMemo& m) {
   if (count > m.event_capacity || count > log.size) {
     return false;
   }
-  for (std::uint32_t i = 0; i < count; ++i) {
-    m.events[i] = log.at(static_cast<std::uint16_t>(log.size - count + i));
-  }
+  // The last `count` events end just before log.next: one or two runs of the ring.
+  const std::uint32_t start =
+      log.next >= count ? log.next - count : log.next + log.capacity - count;
+  const std::uint32_t first_run = start + count <= log.capacity ? count : log.capacity - start;
+  std::memcpy(m.events, log.events + start, sizeof(TraceEvent) * first_run);
+  std::memcpy(m.events + first_run, log.events, sizeof(TraceEvent) * (count - first_run));
   m.event_count = static_cast<std::uint16_t>(count);
   return true;
 }
@@ -493,8 +496,13 @@ Status tick_memo(const Model& model, NodeState* states, const TickContext& ctx, 
       std::memcmp(states, memo.before, bytes) == 0 &&
       (ctx.trace == nullptr ||
        keep_events(*ctx.trace, pushed_since(*ctx.trace, trace_size, trace_dropped), memo));
-  if (memo.fixed_point) {  // whether now_ms is an input: only needed when the next may skip
+  // Whether now_ms is an input: needed only when the next tick may skip, and computed once per
+  // node table (the tables are constant).
+  if (memo.fixed_point &&
+      (memo.time_checked_for != model.nodes || memo.time_checked_count != model.node_count)) {
     memo.reads_time = has_timeout(model);
+    memo.time_checked_for = model.nodes;
+    memo.time_checked_count = model.node_count;
   }
   return memo.root;
 }
@@ -502,6 +510,7 @@ Status tick_memo(const Model& model, NodeState* states, const TickContext& ctx, 
 void forget(TickMemo& memo) {
   memo.fixed_point = false;
   memo.event_count = 0;
+  memo.time_checked_for = nullptr;
 }
 
 void halt(const Model& model, NodeState* states, const TickContext& ctx) {

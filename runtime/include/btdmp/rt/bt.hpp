@@ -83,8 +83,10 @@ struct TickMemo {
   const TraceLog* trace = nullptr;   // the trace the last tick pushed to (a skip needs the same)
   bool fixed_point = false;          // the last tick changed nothing; inputs below are what it read
   bool reads_time = false;           // the tree has a Timeout, so now_ms is an input
-  Status root = Status::Idle;        // what the last tick returned
-  std::uint32_t skipped = 0;         // ticks skipped so far (diagnostics)
+  const Node* time_checked_for = nullptr;  // the node table (and count) reads_time is for
+  std::uint16_t time_checked_count = 0;
+  Status root = Status::Idle;  // what the last tick returned
+  std::uint32_t skipped = 0;   // ticks skipped so far (diagnostics)
   std::uint32_t now_ms = 0;
   std::uint16_t requested = 0, request_seq = 0, active_seq = 0;
   Status progress = Status::Idle;

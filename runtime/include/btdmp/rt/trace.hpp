@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 
 namespace btdmp::rt {
 
@@ -54,13 +55,20 @@ struct TraceLog {
   // push() calls, with the size and drop counts updated once.
   void push_stamped(const TraceEvent* src, std::uint16_t count, std::uint32_t cycle) {
     if (capacity == 0) return;
-    std::uint16_t k = next;
-    for (std::uint16_t i = 0; i < count; ++i) {
-      events[k] = src[i];
-      events[k].cycle = cycle;
-      k = static_cast<std::uint16_t>(k + 1 == capacity ? 0 : k + 1);
+    if (count > capacity) {  // only the last `capacity` land; rare enough for the simple loop
+      for (std::uint16_t i = 0; i < count; ++i)
+        push(TraceEvent{cycle, src[i].kind, src[i].value, src[i].id});
+      return;
     }
-    next = k;
+    // At most two runs of the ring: copy them whole, then stamp the cycle.
+    const std::uint16_t first =
+        count <= capacity - next ? count : static_cast<std::uint16_t>(capacity - next);
+    std::memcpy(events + next, src, sizeof(TraceEvent) * first);
+    std::memcpy(events, src + first, sizeof(TraceEvent) * (count - first));
+    for (std::uint16_t i = 0; i < first; ++i) events[next + i].cycle = cycle;
+    for (std::uint16_t i = first; i < count; ++i) events[i - first].cycle = cycle;
+    const std::uint32_t end = static_cast<std::uint32_t>(next) + count;
+    next = static_cast<std::uint16_t>(end >= capacity ? end - capacity : end);
     const std::uint32_t room = static_cast<std::uint32_t>(capacity - size);
     if (count <= room) {
       size = static_cast<std::uint16_t>(size + count);
