@@ -43,6 +43,30 @@ DmpError check_start(const DmpSpec& spec, const real* params, const DmpStart& st
   return DmpError::Ok;
 }
 
+// The phase after st.steps steps. Closed form rather than s *= s_decay: in float the product's
+// rounding is biased (measured 3.5e-5 relative after 5000 steps at alpha = 1), the exponential
+// is exact to a few ulp. Beyond r = 40 (s = 4e-18) the forcing is over: s = 0.
+[[gnu::always_inline]] inline real phase_at(const DmpState& st) {
+  const real r = st.phase_rate * static_cast<real>(st.steps);
+  return r < detail::kExpNegMax ? detail::exp_neg(r) : real(0);
+}
+
+// The first step's window and basis sums from the start's constants (out of line: the other
+// steps keep the loop as it was).
+[[gnu::noinline]] real first_sums(DmpState& st) {
+  const DmpConstants& p = *st.prepared;
+  st.basis_lo = p.basis_lo1;
+  st.basis_hi = p.basis_hi1;
+  for (std::uint8_t i = 0; i < st.dim_count; ++i) st.dims[i].acc = p.acc1[i];
+  return p.inv_sum1;
+}
+
+// The phase after the first step, as dmp_step computes it.
+real first_phase(DmpState st) {
+  st.steps = 1;
+  return phase_at(st);
+}
+
 // The part of a start that does not depend on the start state: constants, the transition, the
 // basis window at s = 1 and the basis sums there (into dims[].acc); returns 1 / their sum.
 real start_constants(DmpState& st, DmpDim* dims, const DmpSpec& spec, const real* params,
@@ -100,6 +124,7 @@ real copy_constants(DmpState& st, DmpDim* dims, const DmpSpec& spec, const real*
   st.basis_lo = p.basis_lo;
   st.basis_hi = p.basis_hi;
   for (std::uint8_t i = 0; i < st.dim_count; ++i) dims[i].acc = p.acc[i];
+  st.prepared = &p;
   return p.inv_sum;
 }
 
@@ -134,6 +159,13 @@ DmpError dmp_prepare(DmpConstants& out, const DmpSpec& spec, const real* params,
   out.basis_hi = st.basis_hi;
   out.inv_sum = inv_sum;
   for (std::uint8_t i = 0; i < st.dim_count; ++i) out.acc[i] = scratch[i].acc;
+  // The first step's window and sums, as dmp_step computes them.
+  const real s1 = first_phase(st);
+  detail::update_window(st, s1);
+  out.inv_sum1 = detail::accumulate(st, s1);
+  out.basis_lo1 = st.basis_lo;
+  out.basis_hi1 = st.basis_hi;
+  for (std::uint8_t i = 0; i < st.dim_count; ++i) out.acc1[i] = scratch[i].acc;
   return DmpError::Ok;
 }
 
@@ -170,16 +202,17 @@ DmpError dmp_start(DmpState& st, DmpDim* dims, std::uint8_t dim_capacity, const 
 }
 
 void dmp_step(DmpState& st) {
-  // Closed form rather than s *= s_decay: in float the product's rounding is biased (measured
-  // 3.5e-5 relative after 5000 steps at alpha = 1), the exponential is exact to a few ulp.
   ++st.steps;
-  const real r = st.phase_rate * static_cast<real>(st.steps);
-  // Beyond r = 40 (s = 4e-18) the forcing is over: s = 0.
-  const real s = r < detail::kExpNegMax ? detail::exp_neg(r) : real(0);
+  const real s = phase_at(st);
   st.s = s;
   st.t = static_cast<real>(st.steps) * st.step_dt;
-  detail::update_window(st, s);
-  const real inv_sum = detail::accumulate(st, s);
+  real inv_sum;
+  if (st.steps == 1 && st.prepared != nullptr) [[unlikely]] {
+    inv_sum = first_sums(st);  // the start's cycle: the sums are known since init
+  } else {
+    detail::update_window(st, s);
+    inv_sum = detail::accumulate(st, s);
+  }
   const real p11 = st.phi[0], p12 = st.phi[1], p21 = st.phi[2], p22 = st.phi[3];
   const real a0 = st.gamma0[0], a1 = st.gamma0[1], b0 = st.gamma1[0], b1 = st.gamma1[1];
   for (std::uint8_t i = 0; i < st.dim_count; ++i) {

@@ -23,6 +23,8 @@ struct DmpDim {
   real acc;           // scratch: sum_i w_i psi_i over the bases in reach (dmp_step only)
 };
 
+struct DmpConstants;
+
 // Everything a DMP needs while it plays; dims points at caller-owned storage holding
 // dmp_dim_count(spec) entries, which (like spec and params) must outlive the playing DMP.
 struct DmpState {
@@ -44,15 +46,16 @@ struct DmpState {
   std::uint16_t basis_lo;  // first basis still within reach of the phase
   std::uint16_t basis_hi;  // one past the last basis within reach
   // Added by the integrator (read-only for callers).
-  real phase_rate;      // alpha * dt / tau: s = exp(-phase_rate * steps) (closed form)
-  real inv_tau;         // 1 / tau
-  real k;               // spec.k
-  real d;               // 2 sqrt(K)
-  const real* centres;  // spec's n_basis centres (params + basis_offset)
-  const real* widths;   // spec's n_basis widths
-  const real* weights;  // dim_count rows of n_basis weights
-  std::uint32_t steps;  // steps taken since start; t = steps * step_dt
-  bool full_scan;       // basis reach not monotone in the index: scan every basis (slower)
+  real phase_rate;               // alpha * dt / tau: s = exp(-phase_rate * steps) (closed form)
+  real inv_tau;                  // 1 / tau
+  real k;                        // spec.k
+  real d;                        // 2 sqrt(K)
+  const real* centres;           // spec's n_basis centres (params + basis_offset)
+  const real* widths;            // spec's n_basis widths
+  const real* weights;           // dim_count rows of n_basis weights
+  std::uint32_t steps;           // steps taken since start; t = steps * step_dt
+  bool full_scan;                // basis reach not monotone in the index: scan every basis (slower)
+  const DmpConstants* prepared;  // the start's constants, if it had them: the first step's sums
 };
 
 // Gaussians with h (s - c)^2 more than this above the smallest one in reach are left out
@@ -80,6 +83,10 @@ struct DmpConstants {
   std::uint16_t basis_lo = 0, basis_hi = 0;  // the window at s = 1
   real inv_sum = 0;                          // 1 / sum of the bases at s = 1
   real acc[kMaxPosDims + 3] = {};            // sum_i w_i psi_i per dimension at s = 1
+  // The same after the first step (dmp_step runs it in the start's cycle).
+  std::uint16_t basis_lo1 = 0, basis_hi1 = 0;
+  real inv_sum1 = 0;
+  real acc1[kMaxPosDims + 3] = {};
 };
 
 // Where a DMP starts: the current state, so that a switch mid-motion is smooth.

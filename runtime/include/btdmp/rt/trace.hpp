@@ -54,7 +54,7 @@ struct TraceLog {
   // Pushes events[0..count) with their cycle replaced by `cycle`: the same log as `count`
   // push() calls, with the size and drop counts updated once.
   void push_stamped(const TraceEvent* src, std::uint16_t count, std::uint32_t cycle) {
-    if (capacity == 0) return;
+    if (capacity == 0 || count == 0) return;
     if (count > capacity) {  // only the last `capacity` land; rare enough for the simple loop
       for (std::uint16_t i = 0; i < count; ++i)
         push(TraceEvent{cycle, src[i].kind, src[i].value, src[i].id});
