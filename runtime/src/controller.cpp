@@ -53,8 +53,9 @@ bool start_dmp(ControllerCore& c) {
   const ActionSpec& act = m.actions[c.action];
   const std::uint16_t id = m.action_dmps[act.first + c.chain_index];
   const Setpoint& cmd = c.safety.command();
-  const DmpStart start{cmd.position,         cmd.velocity, cmd.quaternion,
-                       cmd.angular_velocity, nullptr,      c.config.tau_scale};
+  const DmpConstants* prepared = c.dmp_constants != nullptr ? &c.dmp_constants[id] : nullptr;
+  const DmpStart start{cmd.position, cmd.velocity,       cmd.quaternion, cmd.angular_velocity,
+                       nullptr,      c.config.tau_scale, prepared};
   if (dmp_start(c.dmp, c.dims, kMaxPosDims + 3, m.dmps[id], m.params, start, c.dt) !=
       DmpError::Ok) {
     return false;
@@ -184,6 +185,21 @@ bool config_valid(const Config& config, std::uint8_t pos_dims) {
          limits_valid(config.limits, pos_dims) && config.end_hold_us <= kMaxEndHoldUs;
 }
 
+// Start constants of every DMP into the caller's storage; null when it is too small (or a DMP
+// refuses, which validate() and config_valid() rule out): then each start computes its own.
+const DmpConstants* prepare_dmps(ControllerCore& c, const Storage& storage) {
+  const Model& m = *c.model;
+  if (storage.dmp_constants == nullptr || storage.dmp_capacity < m.dmp_count) return nullptr;
+  for (std::uint16_t d = 0; d < m.dmp_count; ++d) {
+    // c.dims is free at init: the scratch for the basis sums.
+    if (dmp_prepare(storage.dmp_constants[d], m.dmps[d], m.params, c.config.tau_scale, c.dt, c.dims,
+                    kMaxPosDims + 3) != DmpError::Ok) {
+      return nullptr;
+    }
+  }
+  return storage.dmp_constants;
+}
+
 StepResult result_of(const ControllerCore& c) {
   if (c.fault != Fault::None) return StepResult::Fault;
   switch (c.root_status) {
@@ -263,6 +279,9 @@ InitResult init(ControllerCore& c, const Model& model, const Capacity& capacity,
   c.dt = static_cast<real>(config.period_us) * real(1e-6);
   c.nodes = storage.nodes;
   c.trace = storage.trace;
+  c.memo = storage.memo;
+  if (c.memo != nullptr) forget(*c.memo);
+  c.dmp_constants = prepare_dmps(c, storage);
   c.slot = ActionSlot{};
   c.pos_dims = pos_dims;
   c.has_orientation = model.dmp_count > 0 && model.dmps[0].has_orientation;
@@ -323,7 +342,10 @@ StepResult step(ControllerCore& c, const Inputs& in, Outputs& out) {
     }
     // A countdown, not cycle % divisor: the schedule stays regular across the counter's wrap.
     if (c.bt_countdown == 0) {
-      c.root_status = tick(*c.model, c.nodes, tick_context(c, features));
+      const TickContext ctx = tick_context(c, features);
+      // The memo skips a tick that would repeat the last one exactly (bt.hpp, tick_memo()).
+      c.root_status = c.memo != nullptr ? tick_memo(*c.model, c.nodes, ctx, *c.memo)
+                                        : tick(*c.model, c.nodes, ctx);
       c.bt_countdown = c.config.bt_divisor;
     }
     --c.bt_countdown;

@@ -110,6 +110,10 @@ struct ControllerCore {
   real dt = real(0.001);  // period_us in seconds, for the integrator (computed at init)
   NodeState* nodes = nullptr;
   TraceLog* trace = nullptr;
+  TickMemo* memo = nullptr;  // when set, the tree is ticked with tick_memo() (docs/controller.md)
+  // dmp_prepare()'s constants of every DMP of the model, computed at init; null = each start
+  // computes them (storage too small or not given).
+  const DmpConstants* dmp_constants = nullptr;
   ActionSlot slot{};
   DmpState dmp{};
   DmpDim dims[kMaxPosDims + 3] = {};
@@ -142,13 +146,19 @@ struct ControllerCore {
   bool hold_requested = false;              // request_hold(): Fault::External at the next step
 };
 
-// Storage the caller provides: one NodeState per node (at least model.node_count) and an
-// optional trace. The template Controller below provides it from a Capacity; a host tool that
+// Storage the caller provides: one NodeState per node (at least model.node_count), an optional
+// trace and an optional tick memo (without one every tick runs the whole tree; the results are
+// the same either way). The template Controller below provides it from a Capacity; a host tool that
 // runs models of any size can size it from the model instead (required_capacity()).
 struct Storage {
   NodeState* nodes = nullptr;
   std::uint32_t node_capacity = 0;
   TraceLog* trace = nullptr;
+  TickMemo* memo = nullptr;  // capacity >= model.node_count, or the memo never skips
+  // Optional: room for the start constants of model.dmp_count DMPs, filled by init() (bounded
+  // init work, O(DMPs x bases)) so that a DMP start in step() costs only its state-dependent part.
+  DmpConstants* dmp_constants = nullptr;
+  std::uint32_t dmp_capacity = 0;
 };
 
 InitResult init(ControllerCore& core, const Model& model, const Capacity& capacity,
@@ -169,7 +179,8 @@ class Controller {
   Controller& operator=(const Controller&) = delete;
 
   InitResult init(const Model& model, const Config& config) {
-    return rt::init(core_, model, C, config, Storage{nodes_, C.nodes, &trace_.log});
+    return rt::init(core_, model, C, config,
+                    Storage{nodes_, C.nodes, &trace_.log, &memo_.memo, dmp_constants_, C.dmps});
   }
   StepResult step(const Inputs& in, Outputs& out) { return rt::step(core_, in, out); }
   void clear_fault() { rt::clear_fault(core_); }
@@ -184,6 +195,8 @@ class Controller {
   ControllerCore core_{};
   NodeState nodes_[C.nodes > 0 ? C.nodes : 1]{};
   Trace<C.trace> trace_{};
+  TickMemoStorage<C.nodes> memo_{};
+  DmpConstants dmp_constants_[C.dmps > 0 ? C.dmps : 1]{};
 };
 
 }  // namespace btdmp::rt
