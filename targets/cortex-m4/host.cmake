@@ -22,7 +22,11 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/tools/armsim)
   set(btdmp_fw_armsim ON)
   set(models_dir ${CMAKE_CURRENT_BINARY_DIR}/models)
   set(model_files "")
-  foreach(op O1 O2 O3)
+  set(fw_scenarios O1)
+  if(BTDMP_FULL_EMULATION)
+    list(APPEND fw_scenarios O2 O3)
+  endif()
+  foreach(op ${fw_scenarios})
     string(TOLOWER ${op} name)
     add_custom_command(
       OUTPUT ${models_dir}/${op}.json
@@ -71,14 +75,20 @@ if(btdmp_fw_armsim)
                      --model ${model} ${ARGN})
     set_tests_properties("cortex-m4: ${title}" PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
   endfunction()
-  foreach(op O1 O2 O3)
+  set(fw_scenarios O1)
+  if(BTDMP_FULL_EMULATION)
+    list(APPEND fw_scenarios O2 O3)
+  endif()
+  foreach(op ${fw_scenarios})
     string(TOLOWER ${op} name)
     btdmp_add_firmware_episode("${op} on the M4F in QEMU against btdmp armsim over SLCAN"
                                firmware_${name} ${models_dir}/${op}.json --scenario ${op})
   endforeach()
-  btdmp_add_firmware_episode("combined model, O1 + OBS -> O3 (Table 2) on the M4F in QEMU"
-                             firmware_combined ${models_dir}/combined.json --scenario O1
-                             --disturb OBS@1.5)
+  if(BTDMP_FULL_EMULATION)
+    btdmp_add_firmware_episode("combined model, O1 + OBS -> O3 (Table 2) on the M4F in QEMU"
+                               firmware_combined ${models_dir}/combined.json --scenario O1
+                               --disturb OBS@1.5)
+  endif()
 endif()
 
 set(btdmp_qemu_args -M mps2-an386 -nographic -monitor none -serial none -icount shift=0

@@ -3,7 +3,8 @@
 // in controlled, repeatable ways. It runs inside the CAN VM (tools/canvm/run); docs/can.md,
 // "Testing on a real kernel", describes it.
 //
-//   can_bridge IF_A IF_B [--seed N] [--clock-from ID] [--duration-ms MS] [--rule RULE]...
+//   can_bridge IF_A IF_B [--seed N] [--clock-from ID] [--sync-clock-us P] [--duration-ms MS]
+//              [--rule RULE]...
 //
 // RULE is KIND:ID[:ARG][@T0+D]: ID is a hex or decimal CAN id or "any"; the optional window is
 // T0..T0+D ms on the bridge's clock (from its start, or from the first frame of --clock-from ID).
@@ -52,6 +53,10 @@ struct Options {
   std::string if_a, if_b;
   std::uint64_t seed = 1;
   std::optional<canid_t> clock_from;
+  // The clock counts bus time, this many microseconds per SYNC (0x080) after the clock starts,
+  // instead of wall time: a fault window then covers the same control cycles however slowly
+  // the emulator runs.
+  std::optional<std::int64_t> sync_clock_us;
   std::optional<std::int64_t> duration_ms;
   std::vector<Rule> rules;
 };
@@ -154,6 +159,8 @@ Options parse_options(int argc, char** argv) {
       o.seed = parse_number(value(), "seed");
     else if (arg == "--clock-from")
       o.clock_from = parse_id(value());
+    else if (arg == "--sync-clock-us")
+      o.sync_clock_us = static_cast<std::int64_t>(parse_number(value(), "sync clock"));
     else if (arg == "--duration-ms")
       o.duration_ms = static_cast<std::int64_t>(parse_number(value(), "duration"));
     else if (arg == "--rule")
@@ -276,6 +283,7 @@ class Bridge {
   Random random_;
   LastFrames last_;
   std::int64_t start_ms_ = 0;
+  std::int64_t syncs_ = 0;  // SYNCs since the clock started (--sync-clock-us)
   bool clock_started_ = false;
   unsigned long a2b_ = 0, b2a_ = 0, rx_errors_ = 0, tx_errors_ = 0, tx_full_ = 0;
 };
@@ -287,7 +295,9 @@ bool Bridge::apply_rules(Frame& frame) {
     clock_started_ = true;
     if (o_.clock_from) start_ms_ = now_ms();
   }
-  const std::int64_t t = now_ms() - start_ms_;
+  if (clock_started_ && id == 0x080) ++syncs_;
+  const std::int64_t t =
+      o_.sync_clock_us ? syncs_ * *o_.sync_clock_us / 1000 : now_ms() - start_ms_;
   for (Rule& r : o_.rules) {
     if ((r.id && *r.id != id) || !in_window(r, t)) continue;
     ++r.matched;

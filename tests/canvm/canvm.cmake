@@ -118,29 +118,41 @@ function(canvm_add_episode name model)
   canvm_add_test("${name}" episode.sh TIMEOUT 120 FIXTURES canvm_models
                  FILES ${canvm_bins} ${canvm_models}/${model}.json=/data/model.json ${ARGN})
 endfunction()
-foreach(s O1 O2 O3)
+set(canvm_scenarios O1)
+if(BTDMP_FULL_EMULATION)
+  list(APPEND canvm_scenarios O2 O3)
+endif()
+foreach(s ${canvm_scenarios})
   canvm_add_episode("episode ${s} on vcan0 (CAN FD, SYNC): succeeds, log clean" ${s}
                     ENV SCENARIO=${s})
 endforeach()
-canvm_add_episode("episode combined model, O1 with S1-occupied@1.0 (Table 2): succeeds, log clean"
-                  combined ENV SCENARIO=O1 DISTURB=S1-occupied@1.0)
+if(BTDMP_FULL_EMULATION)
+  canvm_add_episode("episode combined model, O1 with S1-occupied@1.0 (Table 2): succeeds, log clean"
+                    combined ENV SCENARIO=O1 DISTURB=S1-occupied@1.0)
+endif()
 canvm_add_episode("episode O1 through two kvaser_pci cards (classic CAN, 1 Mbit/s)" O1 KVASER
                   ENV SCENARIO=O1 BUS=classic CTRL_IF=can0 ARM_IF=can1)
 # Faults between the two processes (can_bridge vcan0 <-> vcan1, the bridge's clock starting at
-# the Start command 0x181; FeedbackFd is 0x302), each its own test.
+# the Start command 0x181 and counting 1 ms per SYNC: bus time; FeedbackFd is 0x302), each its
+# own test. Under 10 % loss a lost SYNC or setpoint costs armsim its setpoint timeout: 20 ms, not
+# the default 2 s (which the controller's 1 s SYNC timeout would take for a lost bus master).
 function(canvm_add_fault name)
   canvm_add_episode("fault: ${name}" O1 ENV SCENARIO=O1 FAULT=1 ${ARGN})
 endfunction()
 canvm_add_fault("10 % random frame loss (under the watchdog: succeeds without reset)"
-                "BRIDGE=--seed 1 --rule drop:any:0.1" EXPECT_EMCY=any)
+                "BRIDGE=--seed 1 --rule drop:any:0.1" EXPECT_EMCY=any
+                "ARMSIM_ARGS=--setpoint-timeout-ms 20")
 canvm_add_fault("20 ms feedback blackout at 2 s: holds at the watchdog, succeeds after reset"
-                "BRIDGE=--clock-from 0x181 --rule drop:0x302@2000+20" ARMSIM_ARGS=--reset-faults)
+                "BRIDGE=--clock-from 0x181 --sync-clock-us 1000 --rule drop:0x302@2000+20" ARMSIM_ARGS=--reset-faults)
+if(NOT BTDMP_FULL_EMULATION)
+  return()
+endif()
 canvm_add_fault("corrupted feedback CRCs for 100 ms: holds, succeeds after reset"
-                "BRIDGE=--clock-from 0x181 --rule corrupt:0x302@2000+100" ARMSIM_ARGS=--reset-faults)
+                "BRIDGE=--clock-from 0x181 --sync-clock-us 1000 --rule corrupt:0x302@2000+100" ARMSIM_ARGS=--reset-faults)
 canvm_add_fault("stale, replayed feedback alive counters for 100 ms: holds, succeeds after reset"
-                "BRIDGE=--clock-from 0x181 --rule replay:0x302@2000+100" ARMSIM_ARGS=--reset-faults)
+                "BRIDGE=--clock-from 0x181 --sync-clock-us 1000 --rule replay:0x302@2000+100" ARMSIM_ARGS=--reset-faults)
 canvm_add_fault("wrong feedback lengths for 100 ms: holds, succeeds after reset"
-                "BRIDGE=--clock-from 0x181 --rule length:0x302@2000+100" ARMSIM_ARGS=--reset-faults)
+                "BRIDGE=--clock-from 0x181 --sync-clock-us 1000 --rule length:0x302@2000+100" ARMSIM_ARGS=--reset-faults)
 canvm_add_fault("a flood of an unknown id (0x010) every 0.2 ms"
                 "FLOOD=-I 010 -L 8 -D r -g 0.2" EXPECT_EMCY=any)
 canvm_add_fault("the controller's interface down for 50 ms at 3 s: holds, succeeds after reset"

@@ -38,7 +38,8 @@ LOG_IF=${LOG_IF:-$CTRL_IF}
 UPDOWN_IF=${UPDOWN_IF:-$CTRL_IF}
 # Waits until IFACE has more CAN receivers (bound sockets, /proc/net/can/rcvlist_all) than
 # BEFORE: a fixed sleep is either slow or, on a loaded host, too short.
-receivers() { grep -c "^ *$1 " /proc/net/can/rcvlist_all; }
+# Every receive list: a socket with kernel filters (the controller, armsim) is not in "all".
+receivers() { cat /proc/net/can/rcvlist_* | grep -c "^ *$1 "; }
 wait_receiver() {  # wait_receiver IFACE BEFORE
   n=0
   while [ "$(receivers "$1")" -le "$2" ]; do
@@ -55,6 +56,10 @@ field() { sed -n "s/^$1 \([0-9]*\)$/\1/p" check.txt | tail -n 1; }  # a "name N"
 t0=$(cut -d' ' -f1 /proc/uptime)
 elapsed() { awk -v a="$t0" -v b="$(cut -d' ' -f1 /proc/uptime)" 'BEGIN { printf "%.2f", b - a }'; }
 
+# Socket buffers big enough that candump, the bridge and the two ends drop nothing while the
+# emulated CPU is busy elsewhere (a dropped frame in the log looks like a protocol error).
+echo 16777216 >/proc/sys/net/core/rmem_max
+echo 4194304 >/proc/sys/net/core/rmem_default
 # The controller's side of the bus is what the log judges: what it sent and what reached it.
 before=$(receivers "$LOG_IF")
 candump -L "$LOG_IF" >bus.log &
