@@ -259,6 +259,11 @@ TEST_CASE("can-check: the SYNC periods from the last accepted feedback to a stal
               f) == can::CodecError::Ok);
   add(f);
   CHECK(armsim::check_log(log, link, armsim::protocol_dbc()).stale_hold_cycles == 12);
+  // A reset during the same outage faults again at once: not a second latency.
+  for (std::uint8_t k = 13; k <= 40; ++k) sync(k);
+  add(f);
+  CHECK(armsim::check_log(log, link, armsim::protocol_dbc()).stale_hold_cycles == 12);
+  log.resize(log.size() - 29);
   log.pop_back();
   CHECK(armsim::check_log(log, link, armsim::protocol_dbc()).stale_hold_cycles == -1);
 }

@@ -19,7 +19,8 @@
 #              (default) or any
 # Checks, clean episode: armsim exits 0 printing "success 1" last; the controller exits 0 on
 # SIGTERM; can-check of the log exits 0 and reports 0 E2E errors, 0 invalid frames, 0 missing
-# setpoints, and as many setpoints as SYNCs (one setpoint per SYNC).
+# setpoints, and as many setpoints as SYNCs (one setpoint per SYNC); btdmp replay of the log
+# reproduces every setpoint frame bit for bit.
 # Checks, fault test: no process dies of a signal or errs (armsim 0 or 1, controller 0, bridge
 # 0); the controller sent an EMCY frame (0x081, CiA 301) unless EXPECT_EMCY=any; armsim's verdict
 # is EXPECT_SUCCESS; no setpoint beyond the controller's speed and acceleration limits
@@ -121,6 +122,11 @@ echo "episode: $(wc -l <bus.log) frames logged"
 btdmp can-check bus.log --bus "$BUS" >check.txt 2>&1
 check_rc=$?
 cat check.txt
+if [ -z "${FAULT:-}" ]; then
+  btdmp replay bus.log --model "$MODEL" --bus "$BUS" >replay.txt 2>&1
+  replay_rc=$?
+  cat replay.txt
+fi
 
 verdict=$(tail -n 1 armsim.txt)
 what="the controller exits 0 after SIGTERM (got $ctrl_rc)" check [ "$ctrl_rc" = 0 ]
@@ -134,6 +140,8 @@ if [ -z "${FAULT:-}" ]; then
   what="can-check: frames, SYNCs and setpoints present" check [ "$(field frames)" -gt 0 -a "$(field sync)" -gt 0 ]
   what="can-check: one setpoint per SYNC ($(field setpoints) setpoints, $(field sync) SYNCs)" \
     check [ "$(field setpoints)" = "$(field sync)" ]
+  what="btdmp replay reproduces the controller's setpoints bit for bit ($(tail -n 1 replay.txt))" \
+    check [ "$replay_rc" = 0 ]
 else
   what="armsim ends with a verdict, not a crash (exit $arm_rc)" check [ "$arm_rc" = 0 -o "$arm_rc" = 1 ]
   [ -n "$bridge" ] && what="the bridge exits 0 (got $bridge_rc)" check [ "$bridge_rc" = 0 ]

@@ -106,7 +106,7 @@ struct LogArgs {
   std::string bus = "fd";
   std::string model;
   std::uint32_t period_us = 0;
-  std::uint32_t watchdog_us = rt::Config{}.watchdog_us;
+  std::uint32_t watchdog_us = 0;  // 0 = ten periods, btdmp-controller's default
   std::uint32_t end_hold_us = 100'000;
 };
 
@@ -131,7 +131,7 @@ int run_replay(const LogArgs& a) {
   rt::Config config;
   const can::Link link = link_of(a.bus);
   config.period_us = a.period_us != 0 ? a.period_us : link.bus == can::Bus::Fd ? 1000 : 2000;
-  config.watchdog_us = a.watchdog_us;
+  config.watchdog_us = a.watchdog_us != 0 ? a.watchdog_us : 10 * config.period_us;
   config.end_hold_us = a.end_hold_us;
   can::NodeConfig node;
   node.link = link;
@@ -175,8 +175,8 @@ void add_log_commands(CLI::App& app, Result& result) {
       ->check(CLI::IsMember({"fd", "classic"}))
       ->capture_default_str();
   r->add_option("--period-us", b->period_us, "control period (default 1000 fd, 2000 classic)");
-  r->add_option("--watchdog-us", b->watchdog_us, "the controller's watchdog")
-      ->capture_default_str();
+  r->add_option("--watchdog-us", b->watchdog_us,
+                "the controller's watchdog (default ten periods, as btdmp-controller)");
   r->add_option("--end-hold-us", b->end_hold_us, "the controller's end hold")
       ->capture_default_str();
   r->callback([b, &result] { guarded(result, [&] { return run_replay(*b); }); });

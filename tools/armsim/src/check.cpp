@@ -133,6 +133,7 @@ class Checker {
   can::Receiver controller_rx_{}, arm_rx_{};
   can::Receiver node_rx_{};          // as the controller's node receives (its max_delta)
   std::int32_t since_feedback_ = 0;  // SYNCs since the last feedback node_rx_ accepted
+  bool stale_reported_ = false;      // a stale-input EMCY came since that feedback
   can::Assembler setpoint_{};
   can::SetpointMsg building_{};
   std::vector<can::SetpointMsg> setpoints_;
@@ -207,12 +208,19 @@ void Checker::watchdog(const can::Frame& f, can::Part part) {
   if (part == can::Part::Sync) {
     ++since_feedback_;
   } else if (can::feedback_parts(link_) & can::part_bit(part)) {
-    if (can::rx_accepted(can::receive(node_rx_, f, nullptr))) since_feedback_ = 0;
+    if (can::rx_accepted(can::receive(node_rx_, f, nullptr))) {
+      since_feedback_ = 0;
+      stale_reported_ = false;
+    }
   } else if (part == can::Part::EmcyController) {
+    // The first stale-input EMCY of an outage: after a ResetFault during the same outage the
+    // controller holds again at once, which is right, and not a watchdog latency.
     can::EmcyMsg e{};
     if (can::decode_emcy(link_, f, e) == can::CodecError::Ok &&
-        e.fault == static_cast<std::uint8_t>(rt::Fault::StaleInput))
+        e.fault == static_cast<std::uint8_t>(rt::Fault::StaleInput) && !stale_reported_) {
       r_.stale_hold_cycles = std::max(r_.stale_hold_cycles, since_feedback_);
+      stale_reported_ = true;
+    }
   }
 }
 

@@ -26,7 +26,8 @@ struct CheckReport {
   std::uint32_t extra_setpoints = 0;    // setpoints beyond one in a SYNC period
   std::uint32_t limit_violations = 0;   // setpoints beyond the controller's limits (below)
   // Stale-input holds: SYNC periods from the last feedback the controller could accept (E2E as
-  // its receiver checks it) to its EMCY reporting Fault::StaleInput; the largest, -1 = none.
+  // its receiver checks it) to the first EMCY after it reporting Fault::StaleInput; the largest
+  // over the outages, -1 = none.
   std::int32_t stale_hold_cycles = -1;
   bool started = false;               // a Start command was seen
   std::vector<std::string> problems;  // the first few findings, "line N: ..."
