@@ -7,17 +7,7 @@ failures=0
 check() {  # check WHAT COMMAND...: runs COMMAND, records a failure with WHAT
   if "$@"; then echo "ok: $what"; else echo "FAIL: $what"; failures=$((failures + 1)); fi
 }
-# Waits until IFACE has more CAN receivers (bound sockets, /proc/net/can/rcvlist_all) than
-# BEFORE: a fixed sleep is either slow or, on a loaded host, too short.
-receivers() { grep -c "^ *$1 " /proc/net/can/rcvlist_all; }
-wait_receiver() {  # wait_receiver IFACE BEFORE
-  n=0
-  while [ "$(receivers "$1")" -le "$2" ]; do
-    n=$((n + 1))
-    [ $n -le 400 ] || { echo "FAIL: nothing bound to $1 within 20 s"; return 1; }
-    sleep 0.05
-  done
-}
+. /data/receivers.sh  # receivers, wait_receiver
 bridge=
 start_bridge() {  # start_bridge CASE ARGS...
   case_name=$1

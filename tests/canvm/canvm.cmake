@@ -86,7 +86,8 @@ canvm_add_test("vcan0 carries CAN FD and classic frames byte for byte" vcan_roun
 canvm_add_test("two kvaser_pci cards at 1 Mbit/s carry frames can0 -> can1" kvaser.sh KVASER)
 # The fault-injection bridge, each rule against frames written out by hand.
 canvm_add_test("can_bridge forwards both ways and drops, corrupts, replays, shortens as told"
-               bridge.sh TIMEOUT 150 FILES $<TARGET_FILE:can_bridge>)
+               bridge.sh TIMEOUT 150
+               FILES $<TARGET_FILE:can_bridge> ${canvm_dir}/receivers.sh=/data/receivers.sh)
 
 # The project's own binaries from here on: the models they run, learned on the host from the
 # committed demonstrations as tools/demo does (about a second).
@@ -116,7 +117,8 @@ endif()
 set(canvm_bins $<TARGET_FILE:btdmp> $<TARGET_FILE:btdmp-controller> $<TARGET_FILE:can_bridge>)
 function(canvm_add_episode name model)
   canvm_add_test("${name}" episode.sh TIMEOUT 120 FIXTURES canvm_models
-                 FILES ${canvm_bins} ${canvm_models}/${model}.json=/data/model.json ${ARGN})
+                 FILES ${canvm_bins} ${canvm_dir}/receivers.sh=/data/receivers.sh
+                       ${canvm_models}/${model}.json=/data/model.json ${ARGN})
 endfunction()
 set(canvm_scenarios O1)
 if(BTDMP_FULL_EMULATION)

@@ -37,18 +37,7 @@ EXPECT_SUCCESS=${EXPECT_SUCCESS:-1}
 EXPECT_EMCY=${EXPECT_EMCY:-1}
 LOG_IF=${LOG_IF:-$CTRL_IF}
 UPDOWN_IF=${UPDOWN_IF:-$CTRL_IF}
-# Waits until IFACE has more CAN receivers (bound sockets, /proc/net/can/rcvlist_all) than
-# BEFORE: a fixed sleep is either slow or, on a loaded host, too short.
-# Every receive list: a socket with kernel filters (the controller, armsim) is not in "all".
-receivers() { cat /proc/net/can/rcvlist_* | grep -c "^ *$1 "; }
-wait_receiver() {  # wait_receiver IFACE BEFORE
-  n=0
-  while [ "$(receivers "$1")" -le "$2" ]; do
-    n=$((n + 1))
-    [ $n -le 400 ] || { echo "FAIL: nothing bound to $1 within 20 s"; return 1; }
-    sleep 0.05
-  done
-}
+. /data/receivers.sh  # receivers, wait_receiver
 failures=0
 check() {
   if "$@"; then echo "ok: $what"; else echo "FAIL: $what"; failures=$((failures + 1)); fi
