@@ -1,6 +1,9 @@
 # btdmp_add_model(<target> NAME <name> MODEL <model.json>
-#                 [REAL both|double|float] [TRACE <events>] [OUT_DIR <dir>])
+#                 [REAL both|double|float] [TRACE <events>] [PERIOD_US <us>] [OUT_DIR <dir>])
 #
+# PERIOD_US (default 1000) is the control period the generated DMP start constants are for: give
+# the period the target runs (e.g. 2000 on classic CAN at 500 Hz); another period still works but
+# computes the constants at each DMP start (docs/codegen.md).
 # Generates <name>_model.hpp / <name>_model.cpp from <model.json> with btdmp-codegen at build
 # time and compiles them into <target>. The generated header is on <target>'s include path
 # (PUBLIC), and <target> links btdmp::runtime (keyword signature: PUBLIC). The command depends on
@@ -13,7 +16,7 @@
 include_guard(GLOBAL)
 
 function(btdmp_add_model target)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "" "NAME;MODEL;REAL;TRACE;OUT_DIR" "")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "NAME;MODEL;REAL;TRACE;PERIOD_US;OUT_DIR" "")
   if(arg_UNPARSED_ARGUMENTS)
     message(FATAL_ERROR "btdmp_add_model: unexpected arguments: ${arg_UNPARSED_ARGUMENTS}")
   endif()
@@ -33,9 +36,12 @@ function(btdmp_add_model target)
   if(NOT arg_REAL MATCHES "^(both|double|float)$")
     message(FATAL_ERROR "btdmp_add_model: REAL must be both, double or float, not '${arg_REAL}'")
   endif()
-  set(trace_args "")
+  set(tool_args "")
   if(DEFINED arg_TRACE)
-    set(trace_args --trace ${arg_TRACE})
+    set(tool_args --trace ${arg_TRACE})
+  endif()
+  if(DEFINED arg_PERIOD_US)
+    list(APPEND tool_args --period-us ${arg_PERIOD_US})
   endif()
   if(NOT arg_OUT_DIR)
     set(arg_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/btdmp_models/${arg_NAME})
@@ -62,7 +68,7 @@ function(btdmp_add_model target)
     OUTPUT ${stamp}
     BYPRODUCTS ${header} ${source}
     COMMAND ${tool} ${model} --name ${arg_NAME} --out-dir ${arg_OUT_DIR}
-            --real ${arg_REAL} ${trace_args} --quiet
+            --real ${arg_REAL} ${tool_args} --quiet
     COMMAND ${CMAKE_COMMAND} -E touch ${stamp}
     DEPENDS ${model} ${tool}
     COMMENT "btdmp-codegen: ${arg_NAME}_model.{hpp,cpp} from ${arg_MODEL}"

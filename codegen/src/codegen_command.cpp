@@ -1,6 +1,8 @@
 // btdmp-codegen's arguments and run (see codegen_command.hpp).
 #include "btdmp/gen/codegen_command.hpp"
 
+#include "btdmp/rt/controller.hpp"
+
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
@@ -9,14 +11,17 @@
 namespace btdmp::gen {
 namespace {
 
-std::uint16_t parse_trace(const std::string& text) {
+// An integer lo..hi, or GenError naming the option and the range.
+unsigned long parse_integer(const std::string& option, const std::string& text, unsigned long lo,
+                            unsigned long hi) {
   unsigned long v = 0;
   const char* end = text.data() + text.size();
   const auto r = std::from_chars(text.data(), end, v);
-  if (text.empty() || r.ec != std::errc() || r.ptr != end || v > 65535) {
-    throw GenError("bad --trace '" + text + "': expected an integer 0..65535");
+  if (text.empty() || r.ec != std::errc() || r.ptr != end || v < lo || v > hi) {
+    throw GenError("bad " + option + " '" + text + "': expected an integer " + std::to_string(lo) +
+                   ".." + std::to_string(hi));
   }
-  return static_cast<std::uint16_t>(v);
+  return v;
 }
 
 // The value after option args[i]; i moves onto it.
@@ -61,7 +66,10 @@ CodegenArgs parse_codegen_args(const std::vector<std::string>& args, bool& help)
     } else if (s == "--real") {
       a.real = value_of(args, i);
     } else if (s == "--trace") {
-      a.trace = parse_trace(value_of(args, i));
+      a.trace = static_cast<std::uint16_t>(parse_integer(s, value_of(args, i), 0, 65535));
+    } else if (s == "--period-us") {
+      a.period_us =
+          static_cast<std::uint32_t>(parse_integer(s, value_of(args, i), 1, rt::kMaxPeriodUs));
     } else if (s == "--quiet") {
       a.quiet = true;
     } else if (s.starts_with("-")) {
@@ -78,13 +86,14 @@ CodegenArgs parse_codegen_args(const std::vector<std::string>& args, bool& help)
 
 std::string codegen_usage() {
   return "usage: btdmp-codegen MODEL.json --name NAME --out-dir DIR [--real both|double|float]\n"
-         "                     [--trace N] [--quiet]\n"
+         "                     [--trace N] [--period-us N] [--quiet]\n"
          "Writes DIR/NAME_model.hpp and DIR/NAME_model.cpp, the model's constant runtime tables;\n"
          "a file whose text did not change is left as it is (docs/codegen.md).\n"
          "  --real   scalar variants in the .cpp, picked by BTDMP_REAL_FLOAT (default both)\n"
          "  --trace  trace ring-buffer events in the capacity (default " +
          std::to_string(kDefaultTrace) +
          ")\n"
+         "  --period-us  control period the DMP start constants are for (default 1000)\n"
          "  --quiet  print nothing on success\n";
 }
 
@@ -93,6 +102,7 @@ std::string run_codegen(const CodegenArgs& a) {
   f.trace = a.trace;
   WriteOptions w;
   w.reals = reals_of(a.real);
+  w.period_us = a.period_us;
   const Tables t = generate_files(a.model, a.name, a.out_dir, f, w);
   if (a.quiet) return "";
   const rt::Capacity& c = t.capacity;

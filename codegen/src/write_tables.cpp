@@ -12,6 +12,7 @@
 #include <string>
 
 #include "btdmp/gen/tables.hpp"
+#include "btdmp/rt/dmp.hpp"
 
 namespace btdmp::gen {
 namespace {
@@ -280,10 +281,86 @@ void write_real_tables(std::ostringstream& o, const Tables& t, bool as_float) {
   o << "};\n";
 }
 
-void write_variant(std::ostringstream& o, const Tables& t, bool as_float) {
+// The runtime scalar of the variant: a float variant's numbers go through float first, so that
+// constants computed from them start from the values the target holds.
+rt::real variant_value(double v, bool as_float) {
+  return static_cast<rt::real>(as_float ? static_cast<double>(static_cast<float>(v)) : v);
+}
+
+// dmp_prepare()'s constants of every DMP at tau_scale 1 and the given period, computed by this
+// build's runtime from the tables as the variant rounds them. A float variant's are computed in
+// this build's rt::real and rounded: within a few ulp of what the target would compute.
+std::vector<rt::DmpConstants> start_constants(const Tables& t, bool as_float,
+                                              std::uint32_t period_us) {
+  std::vector<rt::real> params(t.params.size());
+  for (std::size_t i = 0; i < params.size(); ++i) params[i] = variant_value(t.params[i], as_float);
+  const rt::real dt = as_float ? static_cast<rt::real>(static_cast<float>(period_us) * 1e-6f)
+                               : rt::period_seconds(period_us);
+  std::vector<rt::DmpConstants> out(t.dmps.size());
+  rt::DmpDim scratch[rt::kMaxPosDims + 3];
+  for (std::size_t i = 0; i < t.dmps.size(); ++i) {
+    const DmpRow& d = t.dmps[i];
+    const rt::DmpSpec spec{d.pos_dims,
+                           d.has_orientation,
+                           d.n_basis,
+                           variant_value(d.alpha, as_float),
+                           variant_value(d.k, as_float),
+                           variant_value(d.tau, as_float),
+                           d.goal_offset,
+                           d.basis_offset,
+                           d.weight_offset};
+    if (rt::dmp_prepare(out[i], spec, params.data(), 1, dt, scratch, rt::kMaxPosDims + 3) !=
+        rt::DmpError::Ok) {
+      throw GenError("DMP " + t.dmp_ids[i] + ": its start constants cannot be computed");
+    }
+  }
+  return out;
+}
+
+std::string literals(const rt::real* v, std::size_t n, bool as_float) {
+  std::string s = "{";
+  for (std::size_t i = 0; i < n; ++i) s += (i ? ", " : "") + literal(v[i], as_float);
+  return s + "}";
+}
+
+// kDmpConstants: the start constants (Model::dmp_constants) for `period_us`, or nothing when this
+// build's runtime is float and the variant double (it would hold float-precision numbers).
+bool write_start_constants(std::ostringstream& o, const Tables& t, bool as_float,
+                           std::uint32_t period_us) {
+  if (t.dmps.empty() || (!as_float && sizeof(rt::real) < sizeof(double))) return false;
+  const std::vector<rt::DmpConstants> k = start_constants(t, as_float, period_us);
+  const auto lit = [&](rt::real v) { return literal(v, as_float); };
+  const auto arr = [&](const rt::real* v, std::size_t n) { return literals(v, n, as_float); };
+  o << "// dmp_prepare() of each DMP for a " << period_us
+    << " us period at tau_scale 1 (docs/codegen.md).\n"
+    << "constexpr btdmp::rt::DmpConstants kDmpConstants[" << k.size() << "] = {\n";
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    const rt::DmpConstants& c = k[i];
+    const std::size_t dims = t.dmps[i].pos_dims + (t.dmps[i].has_orientation ? 3u : 0u);
+    o << "    {.spec = &kDmps[" << i << "], .tau_scale = " << lit(c.tau_scale)
+      << ", .dt = btdmp::rt::period_seconds(" << period_us << "),\n"
+      << "     .tau = " << lit(c.tau) << ", .inv_tau = " << lit(c.inv_tau) << ", .d = " << lit(c.d)
+      << ",\n     .phi = " << arr(c.phi, 4) << ",\n     .gamma0 = " << arr(c.gamma0, 2)
+      << ", .gamma1 = " << arr(c.gamma1, 2) << ",\n     .s_decay = " << lit(c.s_decay)
+      << ", .phase_rate = " << lit(c.phase_rate)
+      << ", .full_scan = " << (c.full_scan ? "true" : "false")
+      << ",\n     .basis_lo = " << c.basis_lo << ", .basis_hi = " << c.basis_hi
+      << ", .inv_sum = " << lit(c.inv_sum) << ",\n     .acc = " << arr(c.acc, dims)
+      << ",\n     .basis_lo1 = " << c.basis_lo1 << ", .basis_hi1 = " << c.basis_hi1
+      << ", .inv_sum1 = " << lit(c.inv_sum1) << ",\n     .acc1 = " << arr(c.acc1, dims) << "},  // "
+      << i << " " << comment_text(t.dmp_ids[i]) << "\n";
+  }
+  o << "};\n";
+  return true;
+}
+
+void write_variant(std::ostringstream& o, const Tables& t, bool as_float, std::uint32_t period_us) {
   o << "static_assert(std::is_same_v<btdmp::rt::real, " << (as_float ? "float" : "double")
     << ">, \"these tables are for rt::real = " << (as_float ? "float" : "double") << "\");\n";
   write_real_tables(o, t, as_float);
+  const bool constants = write_start_constants(o, t, as_float, period_us);
+  o << "constexpr const btdmp::rt::DmpConstants* kStartConstants = "
+    << (constants ? "kDmpConstants" : "nullptr") << ";\n";
 }
 
 // Table and runtime agree: sizes match the counts, the capacity matches the tables and the
@@ -344,7 +421,8 @@ std::string write_model(const Tables& t, const Names& n) {
     << "                                  .hash = " << n.hash() << ",\n"
     << "                                  .debounce_us = "
     << table(!t.debounce_us.empty(), "kDebounceUs") << ",\n"
-    << "                                  .max_repeats = " << t.max_repeats << "};\n";
+    << "                                  .max_repeats = " << t.max_repeats << ",\n"
+    << "                                  .dmp_constants = kStartConstants};\n";
   return o.str();
 }
 
@@ -352,6 +430,7 @@ std::string write_source(const Tables& t, const Names& n, const WriteOptions& op
   std::ostringstream o;
   o << banner(n.prefix + "_model.cpp", t, opt) << "#include \"" << n.prefix << "_model.hpp\"\n\n"
     << "#include <type_traits>\n\n"
+    << "#include \"btdmp/rt/dmp.hpp\"\n\n"
     << "namespace {\n\n"
     << "using btdmp::rt::CompareOp;\n"
     << "using btdmp::rt::NodeKind;\n\n";
@@ -363,9 +442,9 @@ std::string write_source(const Tables& t, const Names& n, const WriteOptions& op
   switch (opt.reals) {
     case RealVariants::Both:
       o << "#if defined(BTDMP_REAL_FLOAT)\n";
-      write_variant(o, t, true);
+      write_variant(o, t, true, opt.period_us);
       o << "#else\n";
-      write_variant(o, t, false);
+      write_variant(o, t, false, opt.period_us);
       o << "#endif\n";
       break;
     case RealVariants::Double:
@@ -373,7 +452,7 @@ std::string write_source(const Tables& t, const Names& n, const WriteOptions& op
         << "#error \"" << n.prefix << " tables were generated for double only; " << regenerate
         << "\"\n"
         << "#else\n";
-      write_variant(o, t, false);
+      write_variant(o, t, false, opt.period_us);
       o << "#endif\n";
       break;
     case RealVariants::Float:
@@ -382,7 +461,7 @@ std::string write_source(const Tables& t, const Names& n, const WriteOptions& op
         << " tables were generated for float only; define BTDMP_REAL_FLOAT or " << regenerate
         << "\"\n"
         << "#else\n";
-      write_variant(o, t, true);
+      write_variant(o, t, true, opt.period_us);
       o << "#endif\n";
       break;
   }

@@ -185,16 +185,31 @@ bool config_valid(const Config& config, std::uint8_t pos_dims) {
          limits_valid(config.limits, pos_dims) && config.end_hold_us <= kMaxEndHoldUs;
 }
 
-// Start constants of every DMP into the caller's storage; null when it is too small (or a DMP
-// refuses, which validate() and config_valid() rule out): then each start computes its own.
+// The model's generated start constants when every entry is for this period and tau_scale (a
+// period other than the one generated for: null, each start computes its own).
+const DmpConstants* generated_constants(const ControllerCore& c) {
+  const Model& m = *c.model;
+  if (m.dmp_constants == nullptr) return nullptr;
+  for (std::uint16_t d = 0; d < m.dmp_count; ++d) {
+    const DmpConstants& k = m.dmp_constants[d];
+    if (k.spec != &m.dmps[d] || k.tau_scale != c.config.tau_scale || k.dt != c.dt) return nullptr;
+  }
+  return m.dmp_constants;
+}
+
+// Start constants of every DMP: computed into the caller's storage when it has room (exactly what
+// a start would compute), else the model's generated ones if they fit (generated_constants()),
+// else null: then each start computes its own.
 const DmpConstants* prepare_dmps(ControllerCore& c, const Storage& storage) {
   const Model& m = *c.model;
-  if (storage.dmp_constants == nullptr || storage.dmp_capacity < m.dmp_count) return nullptr;
+  if (storage.dmp_constants == nullptr || storage.dmp_capacity < m.dmp_count) {
+    return generated_constants(c);
+  }
   for (std::uint16_t d = 0; d < m.dmp_count; ++d) {
     // c.dims is free at init: the scratch for the basis sums.
     if (dmp_prepare(storage.dmp_constants[d], m.dmps[d], m.params, c.config.tau_scale, c.dt, c.dims,
                     kMaxPosDims + 3) != DmpError::Ok) {
-      return nullptr;
+      return generated_constants(c);
     }
   }
   return storage.dmp_constants;
@@ -276,7 +291,7 @@ InitResult init(ControllerCore& c, const Model& model, const Capacity& capacity,
   // Field by field rather than from a ControllerCore temporary: nothing large on the stack.
   c.model = &model;
   c.config = config;
-  c.dt = static_cast<real>(config.period_us) * real(1e-6);
+  c.dt = period_seconds(config.period_us);
   c.nodes = storage.nodes;
   c.trace = storage.trace;
   c.memo = storage.memo;

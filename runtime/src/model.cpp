@@ -1,5 +1,7 @@
 #include "btdmp/rt/model.hpp"
 
+#include "btdmp/rt/dmp.hpp"
+
 #include <cmath>
 
 namespace btdmp::rt {
@@ -54,7 +56,8 @@ ModelCheck check_tree(const Model& m, const Capacity& cap, bool actions) {
       ++depth;
     }
     const Node& n = m.nodes[i];
-    if (const ModelError e = check_node(m, n, actions); e != ModelError::Ok) return at(e, Table::Nodes, i);
+    if (const ModelError e = check_node(m, n, actions); e != ModelError::Ok)
+      return at(e, Table::Nodes, i);
     if (n.child_count == 0) continue;
     if (n.first_child >= m.node_count || n.child_count > m.node_count - n.first_child) {
       return at(ModelError::ChildOutOfRange, Table::Nodes, i);
@@ -151,6 +154,35 @@ ModelCheck check_dmps(const Model& m, const Capacity& cap) {
   return {};
 }
 
+// Generated start constants (Model::dmp_constants): the step reads the bases in their windows and
+// copies the rest, so each entry must name its DMP, hold finite numbers and keep both windows
+// within n_basis. Whether they equal dmp_prepare()'s is the generator's test (tests/codegen).
+bool window_ok(std::uint16_t lo, std::uint16_t hi, std::uint16_t n) {
+  return lo < hi && hi <= n;
+}
+
+bool constants_ok(const DmpConstants& k, const DmpSpec& spec) {
+  const std::uint8_t dims = dmp_dim_count(spec);
+  const real scalars[] = {k.tau_scale, k.dt,        k.tau,       k.inv_tau, k.d,
+                          k.phi[0],    k.phi[1],    k.phi[2],    k.phi[3],  k.gamma0[0],
+                          k.gamma0[1], k.gamma1[0], k.gamma1[1], k.s_decay, k.phase_rate,
+                          k.inv_sum,   k.inv_sum1};
+  return k.spec == &spec && window_ok(k.basis_lo, k.basis_hi, spec.n_basis) &&
+         window_ok(k.basis_lo1, k.basis_hi1, spec.n_basis) &&
+         finite_range(scalars, sizeof scalars / sizeof scalars[0]) && finite_range(k.acc, dims) &&
+         finite_range(k.acc1, dims);
+}
+
+ModelCheck check_start_constants(const Model& m) {
+  if (m.dmp_constants == nullptr) return {};
+  for (std::uint16_t d = 0; d < m.dmp_count; ++d) {
+    if (!constants_ok(m.dmp_constants[d], m.dmps[d])) {
+      return at(ModelError::BadStartConstants, Table::Dmps, d);
+    }
+  }
+  return {};
+}
+
 // Debounce times: found = the offending value, allowed = kMaxDebounceUs.
 ModelCheck check_debounce(const Model& m) {
   if (m.debounce_us == nullptr) return {};
@@ -195,7 +227,8 @@ ModelCheck validate(const Model& m, const Capacity& cap) {
   if (const ModelCheck c = check_actions(m); !c.ok()) return c;
   if (const ModelCheck c = check_conditions(m); !c.ok()) return c;
   if (const ModelCheck c = check_debounce(m); !c.ok()) return c;
-  return check_dmps(m, cap);
+  if (const ModelCheck c = check_dmps(m, cap); !c.ok()) return c;
+  return check_start_constants(m);
 }
 
 Capacity required_capacity(const Model& m) {
@@ -258,6 +291,8 @@ const char* to_string(ModelError e) {
       return "DMPs command different pose dimensions";
     case ModelError::BadDebounce:
       return "feature debounce time above the limit";
+    case ModelError::BadStartConstants:
+      return "DMP start constants not for this DMP, not finite, or with a window past its bases";
   }
   return "unknown model error";
 }

@@ -33,12 +33,16 @@ set_target_properties(run_reference PROPERTIES EXCLUDE_FROM_ALL ON)
 
 set(fw_dir ${CMAKE_CURRENT_LIST_DIR})
 set(fw_check ${fw_dir}/check-firmware.sh)
+# fw_period_us: the board's control period (its bus: classic CAN at 500 Hz on bxCAN, CAN FD at
+# 1 kHz over SLCAN), which the generated DMP start constants are for (docs/codegen.md).
 if(BTDMP_FIRMWARE_BOARD STREQUAL "stm32f446re")
   set(fw_ld ${fw_dir}/boards/stm32f446re.ld)
   set(fw_board_sources src/board_stm32f446.cpp src/bxcan_port.cpp src/systick.cpp)
+  set(fw_period_us 2000)
 else()
   set(fw_ld ${fw_dir}/boards/mps2-an386.ld)
   set(fw_board_sources src/board_mps2.cpp src/slcan_port.cpp src/systick.cpp)
+  set(fw_period_us 1000)
 endif()
 
 # Startup and the cycle marks: every ELF's base.
@@ -68,7 +72,7 @@ endfunction()
 function(btdmp_fw_firmware target model)
   add_executable(${target} src/firmware.cpp ${fw_board_sources})
   btdmp_add_model(${target} NAME fw MODEL ${model} REAL float TRACE ${BTDMP_FIRMWARE_TRACE}
-                  OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/btdmp_models/${target})
+                  PERIOD_US ${fw_period_us} OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/btdmp_models/${target})
   target_compile_definitions(${target} PRIVATE
                              BTDMP_FW_WATCHDOG_US=${BTDMP_FIRMWARE_WATCHDOG_US}u
                              BTDMP_FW_END_HOLD_US=${BTDMP_FIRMWARE_END_HOLD_US}u)
@@ -99,8 +103,9 @@ if(BTDMP_FIRMWARE_BOARD STREQUAL "mps2-an386")
   btdmp_fw_link(selftest_reference SETUP_USES_DOUBLE)
   if(BTDMP_FIRMWARE_REPLAY)
     add_executable(selftest_replay src/selftest_replay.cpp src/semihost.cpp ${BTDMP_FIRMWARE_REPLAY})
+    # The recordings are of the host simulator at 1 kHz.
     btdmp_add_model(selftest_replay NAME fw MODEL ${BTDMP_FIRMWARE_MODEL} REAL float
-                    TRACE ${BTDMP_FIRMWARE_TRACE} OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/replay_model)
+                    TRACE ${BTDMP_FIRMWARE_TRACE} PERIOD_US 1000 OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/replay_model)
     btdmp_fw_link(selftest_replay)
   endif()
 endif()

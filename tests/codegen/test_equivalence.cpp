@@ -100,8 +100,20 @@ TEST_CASE("equivalence: runtime on the generated tables = offline rollout, bit f
   std::vector<rt::real> start(s.start.begin(), s.start.end());
   std::vector<rt::real> features(s.features.begin(), s.features.end());
   features.push_back(0);
+  // With start constants computed into RAM at init, and with the generated ones (no RAM for
+  // them, as on a firmware): both are dmp_prepare()'s, so both runs are the rollout exactly.
+  constexpr rt::Capacity no_ram_constants = [] {
+    rt::Capacity c = eq_capacity;
+    c.dmps = 0;
+    return c;
+  }();
+  const bool generated = GENERATE(false, true);
+  INFO((generated ? "generated start constants" : "start constants in RAM"));
   std::vector<test::EqSample> run;
-  REQUIRE(test::run_eq_scenario<eq_capacity>(eq_model(), start.data(), features.data(), run));
+  REQUIRE(
+      (generated
+           ? test::run_eq_scenario<no_ram_constants>(eq_model(), start.data(), features.data(), run)
+           : test::run_eq_scenario<eq_capacity>(eq_model(), start.data(), features.data(), run)));
   const Expected want = offline<rt::real>(s);
   REQUIRE(run.size() == want.position.size());
 
@@ -152,9 +164,14 @@ std::string run_driver(const std::string& args) {
 
 }  // namespace
 
+// Both ways a float target may start its DMPs: with start constants computed into RAM at init,
+// and with the generated kDmpConstants (computed by the host in double and rounded, as a firmware
+// without RAM for them uses).
 TEST_CASE("equivalence: the float build of the tables stays within 1e-5 of the double rollout") {
+  const std::string mode = GENERATE(std::string(""), std::string("--generated-constants "));
+  INFO("float driver " << (mode.empty() ? "(RAM constants)" : mode));
   const Scenario s = make_scenario();
-  std::string args;
+  std::string args = mode;
   for (const double x : s.start) args.append(hexfloat(x)).append(" ");
   args += "--";
   for (const double f : s.features) args.append(" ").append(hexfloat(f));
@@ -189,8 +206,9 @@ TEST_CASE("equivalence: the float build of the tables stays within 1e-5 of the d
   CHECK(limited == 0);
   CHECK(max_pos <= 1e-5);
   CHECK(max_quat <= 1e-5);
-  std::cout << "equivalence (float tables vs double rollout): " << k << " cycles, max |dp| "
-            << max_pos << " m, max |dq| " << max_quat << "\n";
+  std::cout << "equivalence (float tables" << (mode.empty() ? "" : ", generated constants")
+            << " vs double rollout): " << k << " cycles, max |dp| " << max_pos << " m, max |dq| "
+            << max_quat << "\n";
 }
 
 TEST_CASE("equivalence: the float tables hold each value rounded once to float") {

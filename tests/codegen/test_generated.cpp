@@ -8,6 +8,8 @@
 #include <catch2/catch.hpp>
 
 #include "btdmp/gen/tables.hpp"
+#include "btdmp/rt/controller.hpp"
+#include "btdmp/rt/dmp.hpp"
 #include "codegen_fixtures.hpp"
 #include "eq_model.hpp"
 
@@ -100,6 +102,56 @@ TEST_CASE("generated: the compiled tables are the flattened model, bit for bit")
   for (std::size_t i = 0; i < t.action_ids.size(); ++i) CHECK(t.action_ids[i] == eq_action_ids[i]);
   REQUIRE(eq_dmp_count == t.dmp_ids.size());
   for (std::size_t i = 0; i < t.dmp_ids.size(); ++i) CHECK(t.dmp_ids[i] == eq_dmp_ids[i]);
+}
+
+namespace {
+
+bool same_constants(const rt::DmpConstants& a, const rt::DmpConstants& b, std::uint8_t dims) {
+  const rt::real x[] = {a.tau_scale, a.dt,      a.tau,        a.inv_tau,   a.d,         a.phi[0],
+                        a.phi[1],    a.phi[2],  a.phi[3],     a.gamma0[0], a.gamma0[1], a.gamma1[0],
+                        a.gamma1[1], a.s_decay, a.phase_rate, a.inv_sum,   a.inv_sum1};
+  const rt::real y[] = {b.tau_scale, b.dt,      b.tau,        b.inv_tau,   b.d,         b.phi[0],
+                        b.phi[1],    b.phi[2],  b.phi[3],     b.gamma0[0], b.gamma0[1], b.gamma1[0],
+                        b.gamma1[1], b.s_decay, b.phase_rate, b.inv_sum,   b.inv_sum1};
+  bool same = a.spec == b.spec && a.full_scan == b.full_scan && a.basis_lo == b.basis_lo &&
+              a.basis_hi == b.basis_hi && a.basis_lo1 == b.basis_lo1 && a.basis_hi1 == b.basis_hi1;
+  for (std::size_t i = 0; i < sizeof x / sizeof x[0]; ++i) same = same && same_bits(x[i], y[i]);
+  for (std::uint8_t i = 0; i < dims; ++i) {
+    same = same && same_bits(a.acc[i], b.acc[i]) && same_bits(a.acc1[i], b.acc1[i]);
+  }
+  return same;
+}
+
+rt::ControllerCore& core_without_ram_constants(std::uint32_t period_us) {
+  static rt::ControllerCore core;
+  static rt::NodeState nodes[eq_capacity.nodes];
+  rt::Config config;
+  config.period_us = period_us;
+  REQUIRE(
+      rt::init(core, eq_model(), eq_capacity, config, rt::Storage{nodes, eq_capacity.nodes}).ok());
+  return core;
+}
+
+}  // namespace
+
+// The generator runs dmp_prepare() in this build's rt::real (tests/codegen builds the generated
+// variant of that type), so the compiled constants are its results exactly.
+TEST_CASE("generated: kDmpConstants are dmp_prepare()'s at 1000 us, and init uses them") {
+  const rt::Model& m = eq_model();
+  REQUIRE(m.dmp_count > 0);
+  REQUIRE(m.dmp_constants != nullptr);
+  for (std::uint16_t d = 0; d < m.dmp_count; ++d) {
+    INFO("DMP " << d);
+    rt::DmpConstants want;
+    rt::DmpDim scratch[rt::kMaxPosDims + 3];
+    REQUIRE(rt::dmp_prepare(want, m.dmps[d], m.params, 1, rt::period_seconds(1000), scratch,
+                            rt::kMaxPosDims + 3) == rt::DmpError::Ok);
+    CHECK(same_constants(m.dmp_constants[d], want, rt::dmp_dim_count(m.dmps[d])));
+  }
+  // No RAM for constants: the generated ones at their period, none (each start computes its
+  // own) at another.
+  CHECK(core_without_ram_constants(1000).dmp_constants == m.dmp_constants);
+  CHECK(core_without_ram_constants(2000).dmp_constants == nullptr);
 }
 
 TEST_CASE("generated: output is deterministic") {

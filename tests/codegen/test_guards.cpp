@@ -135,11 +135,11 @@ TEST_CASE("guards: the generated source carries the table and the limit") {
   CHECK(f.source.find("constexpr std::uint32_t kDebounceUs[3] = {\n    2500,  // 0 a\n    0,  // "
                       "1 b\n    40000,  // 2 x\n};") != std::string::npos);
   CHECK(f.source.find(".debounce_us = kDebounceUs,") != std::string::npos);
-  CHECK(f.source.find(".max_repeats = 3};") != std::string::npos);
+  CHECK(f.source.find(".max_repeats = 3,\n") != std::string::npos);
   CHECK(f.source.find("static_assert(sizeof(kDebounceUs) / sizeof(kDebounceUs[0]) == "
                       "guarded_feature_count") != std::string::npos);
   const gen::GeneratedFiles p = gen::write_tables(gen::flatten(test::hand_model()), "plain");
   CHECK(p.source.find("kDebounceUs") == std::string::npos);
   CHECK(p.source.find(".debounce_us = nullptr,") != std::string::npos);
-  CHECK(p.source.find(".max_repeats = 0};") != std::string::npos);
+  CHECK(p.source.find(".max_repeats = 0,\n") != std::string::npos);
 }

@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "btdmp/rt/dmp.hpp"
 #include "btdmp/rt/model.hpp"
 #include "reference_model.hpp"
 
@@ -196,8 +197,41 @@ TEST_CASE("DMP parameter errors") {
   }
 }
 
+// Model::dmp_constants as a generator writes them: dmp_prepare()'s for each DMP. validate()
+// cannot tell whether the numbers are right (that is the generator's test), only that the step
+// may use them safely: the right DMP, finite numbers, windows within the bases.
+TEST_CASE("generated start constants: for their DMP, finite, windows within n_basis") {
+  Tables t;
+  std::vector<rt::DmpConstants> k(t.dmps.size());
+  t.check();  // points model.dmps and model.params at the copies the constants refer to
+  for (std::size_t d = 0; d < k.size(); ++d) {
+    rt::DmpDim scratch[rt::kMaxPosDims + 3];
+    REQUIRE(rt::dmp_prepare(k[d], t.dmps[d], t.params.data(), 1, rt::real(0.001), scratch,
+                            rt::kMaxPosDims + 3) == rt::DmpError::Ok);
+  }
+  t.model.dmp_constants = k.data();
+  REQUIRE(t.check().ok());
+  const std::size_t last = k.size() - 1;
+  const auto broken = [&](auto&& edit) {
+    std::vector<rt::DmpConstants> copy = k;
+    edit(copy[last]);
+    t.model.dmp_constants = copy.data();
+    const rt::ModelCheck c = t.check();
+    CHECK(c == ModelError::BadStartConstants);
+    CHECK(c.table == Table::Dmps);
+    CHECK(c.index == last);
+  };
+  broken([&](rt::DmpConstants& c) { c.spec = &t.dmps[0]; });  // another DMP's
+  broken([&](rt::DmpConstants& c) {
+    c.basis_hi = static_cast<std::uint16_t>(t.dmps[last].n_basis + 1);
+  });
+  broken([&](rt::DmpConstants& c) { c.basis_lo1 = c.basis_hi1; });  // an empty window
+  broken([](rt::DmpConstants& c) { c.phi[2] = std::numeric_limits<rt::real>::quiet_NaN(); });
+  broken([](rt::DmpConstants& c) { c.acc1[0] = std::numeric_limits<rt::real>::infinity(); });
+}
+
 TEST_CASE("every error has its own description") {
-  for (int e = 0; e <= static_cast<int>(ModelError::BadDebounce); ++e) {
+  for (int e = 0; e <= static_cast<int>(ModelError::BadStartConstants); ++e) {
     const char* text = rt::to_string(static_cast<ModelError>(e));
     REQUIRE(text != nullptr);
     CHECK(std::string(text) != "unknown model error");

@@ -1,7 +1,9 @@
 // The equivalence scenario on the float build of the generated tables (compiled with
 // BTDMP_REAL_FLOAT against a float build of the runtime). test_equivalence.cpp runs it and
 // compares its output with the offline rollout in double.
-//   usage: float_driver START_0 .. START_{d-1} -- FEATURE_0 .. FEATURE_{f-1}
+//   usage: float_driver [--generated-constants] START_0 .. START_{d-1} -- FEATURE_0 ..
+//          FEATURE_{f-1}   (--generated-constants: no RAM for DMP start constants, so the
+//          controller uses the generated kDmpConstants, as a firmware does)
 //          float_driver --dump-params      (the compiled parameter table, one %a value a line)
 // Numbers are read as doubles (hex-float or decimal) and rounded to float; each output line is
 // one cycle: "action dmp limited p_0 .. p_{d-1} qw qx qy qz", values in %a (exact).
@@ -25,7 +27,8 @@ int main(int argc, char** argv) {
   }
   std::vector<real> start, features;
   bool after = false;
-  for (int i = 1; i < argc; ++i) {
+  const bool generated = argc > 1 && std::strcmp(argv[1], "--generated-constants") == 0;
+  for (int i = generated ? 2 : 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--") == 0) {
       after = true;
       continue;
@@ -39,7 +42,16 @@ int main(int argc, char** argv) {
   }
   features.push_back(0);  // keep data() valid for a model without features
   std::vector<btdmp::test::EqSample> out;
-  if (!btdmp::test::run_eq_scenario<eq_capacity>(m, start.data(), features.data(), out)) {
+  constexpr btdmp::rt::Capacity no_ram_constants = [] {
+    btdmp::rt::Capacity c = eq_capacity;
+    c.dmps = 0;
+    return c;
+  }();
+  const bool ran =
+      generated
+          ? btdmp::test::run_eq_scenario<no_ram_constants>(m, start.data(), features.data(), out)
+          : btdmp::test::run_eq_scenario<eq_capacity>(m, start.data(), features.data(), out);
+  if (!ran) {
     std::fprintf(stderr, "float_driver: the scenario failed\n");
     return 1;
   }

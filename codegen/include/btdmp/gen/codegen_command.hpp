@@ -17,12 +17,13 @@ struct CodegenArgs {
   std::string out_dir;
   std::string real = "both";  // both, double or float
   std::uint16_t trace = kDefaultTrace;
+  std::uint32_t period_us = 1000;  // the period the DMP start constants are for
   bool quiet = false;
 };
 
 // argv[1..] of btdmp-codegen: MODEL --name NAME --out-dir DIR [--real both|double|float]
-// [--trace N] [--quiet]. Throws GenError naming the bad or missing argument. `help` is set, and
-// nothing else checked, when -h or --help is given.
+// [--trace N] [--period-us N] [--quiet]. Throws GenError naming the bad or missing argument. `help`
+// is set, and nothing else checked, when -h or --help is given.
 CodegenArgs parse_codegen_args(const std::vector<std::string>& args, bool& help);
 
 // The usage text of btdmp-codegen.

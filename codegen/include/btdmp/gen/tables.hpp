@@ -129,6 +129,9 @@ enum class RealVariants : std::uint8_t { Both, Double, Float };
 
 struct WriteOptions {
   RealVariants reals = RealVariants::Both;
+  // The control period the generated DMP start constants are for (Model::dmp_constants): a
+  // controller configured with another period computes them at each start instead.
+  std::uint32_t period_us = 1000;
   std::string source;  // shown in the banner comment (the model file name); no timestamps
 };
 

@@ -89,6 +89,12 @@ struct DmpConstants {
   real acc1[kMaxPosDims + 3] = {};
 };
 
+// The integration step of a control period in whole microseconds, as init() computes it; generated
+// start constants (Model::dmp_constants) write their dt with it, so the two agree bit for bit.
+constexpr real period_seconds(std::uint32_t period_us) {
+  return static_cast<real>(period_us) * real(1e-6);
+}
+
 // Where a DMP starts: the current state, so that a switch mid-motion is smooth.
 struct DmpStart {
   const real* position;          // spec.pos_dims values

@@ -10,6 +10,8 @@
 
 namespace btdmp::rt {
 
+struct DmpConstants;  // dmp.hpp
+
 // One node of the tree. Nodes are stored breadth-first so that the children of a node are the
 // contiguous range [first_child, first_child + child_count); node 0 is the root.
 struct Node {
@@ -70,6 +72,11 @@ struct Model {
   // Ineffective repeats of an Action tolerated before Fault::NoProgress (docs/controller.md);
   // 0 = no limit.
   std::uint16_t max_repeats = 0;
+  // Optional: dmp_prepare()'s start constants of every DMP (dmp_count entries, entry d for
+  // dmps[d]), generated ahead of time for one period at tau_scale 1 (docs/codegen.md), so that a
+  // target without RAM for them still starts a DMP at the cost of its state-dependent part. init()
+  // uses them when they are for its period and tau_scale; null = none.
+  const DmpConstants* dmp_constants = nullptr;
 };
 
 // Longest debounce time a model may give a feature: 10 s, like Config::end_hold_us. Keeps the
@@ -94,8 +101,9 @@ struct Capacity {
   std::uint16_t features;  // largest feature vector
   std::uint16_t trace;     // trace ring-buffer events
   std::uint8_t depth;      // deepest node nesting (root = 1)
-  // DMPs whose start constants Controller<C>::init() precomputes (docs/controller.md); a model
-  // with more DMPs computes them at each start instead (same results, a costlier start cycle).
+  // DMPs whose start constants Controller<C>::init() precomputes (docs/controller.md); with fewer
+  // it uses the model's generated ones (Model::dmp_constants) when they are for its period, and
+  // else computes them at each start (same results, a costlier start cycle).
   std::uint16_t dmps = 0;
 };
 
@@ -119,6 +127,8 @@ enum class ModelError : std::uint8_t {
   NonUnitQuaternionGoal,  // |q_goal| differs from 1 by more than 1e-3
   MixedPoses,             // the DMPs do not all command the same pose (pos_dims, orientation)
   BadDebounce,            // a feature's debounce_us is above kMaxDebounceUs
+  BadStartConstants,      // dmp_constants[d] is not for dmps[d], is not finite, or its basis
+                          // window runs past n_basis
 };
 
 // Where validate() found a problem.
