@@ -4,8 +4,9 @@
 //   learned_cycle_driver replay MODEL.json FILE FLAGS      the controller alone on those inputs;
 //       fails unless every output is the recorded one, bit for bit; FLAGS gets one line per
 //       cycle: the action playing after it (-1 = none)
-// tools/count-instructions runs `replay` under callgrind with a dump after each rt::step, so dump
-// k holds control cycle k (plus the few instructions of the replay loop).
+// tools/count-instructions runs `replay` under callgrind with a dump after setup_done() and after
+// each rt::step, so dump 1 holds the set-up and dump k + 1 control cycle k (plus the few
+// instructions of the replay loop): the first cycle, which starts the first action, counts too.
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -19,6 +20,11 @@
 namespace {
 
 using namespace btdmp;
+
+// The end of the set-up, for callgrind's --dump-after (kept out of line and not folded away).
+[[gnu::noinline]] void setup_done() {
+  asm volatile("");
+}
 
 struct Cycle {
   rt::Inputs in;
@@ -71,6 +77,7 @@ int replay(const sim::SimModel& model, const char* path, const char* flags_path)
                             constants.data(), static_cast<std::uint32_t>(constants.size())};
   if (!rt::init(core, m, cap, config, storage).ok()) throw std::runtime_error("init failed");
   std::vector<rt::Outputs> outs(cycles.size());
+  setup_done();
   for (std::size_t k = 0; k < cycles.size(); ++k) rt::step(core, cycles[k].in, outs[k]);
   std::ofstream flags(flags_path);
   for (std::size_t k = 0; k < cycles.size(); ++k) {
