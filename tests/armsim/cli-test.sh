@@ -36,6 +36,16 @@ grep -q "^replayed_setpoints $cycles$" "$dir/replay" || fail "replayed_setpoints
 # Another model: its Start is refused, nothing is replayed: failure.
 "$btdmp" replay "$dir/o1.log" --model "$dir/O2.json" > /dev/null 2>&1
 [ $? -eq 1 ] || fail "replay with another model did not fail"
+# A 60 ms gap between two SYNCs (every stamp from line 1001 on moved later): above the default
+# SYNC timeout (50 ms, btdmp-controller's) the replayed node holds and its setpoints differ from
+# then on; with the timeout the controller would have run with (100 ms) they are all the same.
+awk 'NR > 1000 { t = substr($1, 2, length($1) - 2) + 0.06; $1 = sprintf("(%017.6f)", t) } { print }' \
+  "$dir/o1.log" > "$dir/gap.log"
+"$btdmp" replay "$dir/gap.log" --model "$dir/O1.json" > "$dir/replay" 2>&1
+[ $? -eq 1 ] || fail "replay over a 60 ms SYNC gap did not fail: $(cat "$dir/replay")"
+"$btdmp" replay "$dir/gap.log" --model "$dir/O1.json" --sync-timeout-us 100000 > "$dir/replay" ||
+  fail "replay --sync-timeout-us 100000 over the gap: $(cat "$dir/replay")"
+[ "$(tail -n 1 "$dir/replay")" = "mismatches 0" ] || fail "replay over the gap: mismatches"
 # The log checked as classic CAN: every FD frame is invalid.
 "$btdmp" can-check "$dir/o1.log" --bus classic > /dev/null 2>&1
 [ $? -eq 1 ] || fail "can-check --bus classic on an FD log did not fail"

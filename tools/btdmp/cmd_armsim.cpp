@@ -34,6 +34,7 @@ struct ArmsimArgs {
   bool reset_faults = false;
   int setpoint_timeout_ms = 2000;
   int startup_timeout_ms = 30000;
+  int start_timeout_ms = 2000;
 };
 
 std::unique_ptr<armsim::Transport> open_transport(const ArmsimArgs& a, const sim::SimModel& m,
@@ -75,6 +76,7 @@ int run_armsim(ArmsimArgs a) {
   ac.reset_faults = a.reset_faults;
   ac.setpoint_timeout_ms = a.setpoint_timeout_ms;
   ac.startup_timeout_ms = a.startup_timeout_ms;
+  ac.start_timeout_ms = a.start_timeout_ms;
   std::ofstream log;
   if (!a.log.empty()) {
     log.open(a.log);
@@ -108,6 +110,7 @@ struct LogArgs {
   std::uint32_t period_us = 0;
   std::uint32_t watchdog_us = 0;  // 0 = ten periods, btdmp-controller's default
   std::uint32_t end_hold_us = 100'000;
+  std::uint32_t sync_timeout_us = 50'000;  // btdmp-controller's default
 };
 
 int run_can_check(const LogArgs& a) {
@@ -135,6 +138,9 @@ int run_replay(const LogArgs& a) {
   config.end_hold_us = a.end_hold_us;
   can::NodeConfig node;
   node.link = link;
+  // On the log's clock: a gap between SYNCs longer than the controller's timeout holds it
+  // (SyncLost), in the replay as it would have in the run.
+  node.sync_timeout_us = a.sync_timeout_us;
   const armsim::ReplayReport r = armsim::replay_log(log, model.model(), config, node);
   if (r.first_mismatch >= 0)
     std::cerr << "replay: setpoint frame " << r.first_mismatch << " is the first that differs\n";
@@ -179,6 +185,9 @@ void add_log_commands(CLI::App& app, Result& result) {
                 "the controller's watchdog (default ten periods, as btdmp-controller)");
   r->add_option("--end-hold-us", b->end_hold_us, "the controller's end hold")
       ->capture_default_str();
+  r->add_option("--sync-timeout-us", b->sync_timeout_us,
+                "the controller's SYNC timeout (0 = off), as btdmp-controller's")
+      ->capture_default_str();
   r->callback([b, &result] { guarded(result, [&] { return run_replay(*b); }); });
 }
 
@@ -213,6 +222,9 @@ void add_armsim_commands(CLI::App& app, Result& result) {
       ->capture_default_str();
   c->add_option("--startup-timeout-ms", a->startup_timeout_ms,
                 "wall time to wait for the controller's first status")
+      ->capture_default_str();
+  c->add_option("--start-timeout-ms", a->start_timeout_ms,
+                "wall time to wait for the answer to Start before taking it as refused")
       ->capture_default_str();
   add_log_commands(app, result);
   c->callback([a, &result] {

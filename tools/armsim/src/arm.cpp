@@ -179,7 +179,7 @@ void Arm::start() {
   }
   send_command(can::CommandCode::Start, c_.model_hash);
   // The answer is a status sent at once; a periodic status already on its way may come first.
-  const Clock::time_point answer = Clock::now() + std::chrono::milliseconds(c_.setpoint_timeout_ms);
+  const Clock::time_point answer = Clock::now() + std::chrono::milliseconds(c_.start_timeout_ms);
   while (view_.status.state != can::RunState::Running) {
     const auto ms =
         std::chrono::duration_cast<std::chrono::milliseconds>(answer - Clock::now()).count();

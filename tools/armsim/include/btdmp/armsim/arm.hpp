@@ -23,6 +23,10 @@ struct ArmConfig {
   std::uint32_t period_us = 1000;  // bus cycle; a whole number of 1 ms plant steps
   int setpoint_timeout_ms = 2000;  // wall time to wait for a setpoint before counting it missing
   int startup_timeout_ms = 30000;  // wall time to wait for the controller's first status
+  // Wall time to wait for the answer to Start (a status in Running) before taking it as refused:
+  // its own limit, so that a short setpoint timeout (a lossy bus under an emulator) does not make
+  // a slow first answer look like a refusal.
+  int start_timeout_ms = 2000;
   std::uint32_t heartbeat_us = 100'000;  // the arm's heartbeat period, bus time
   std::uint64_t model_hash = 0;          // sent with Start
   // A fault in the controller's status ends the trial (as in `btdmp sim`), unless this is set:
