@@ -1,6 +1,8 @@
 # SocketCAN tests on a real Linux kernel: each test boots a Debian kernel under QEMU (TCG) with
 # tools/canvm/run and runs one script of this folder inside it (docs/can.md, "Testing on a real
-# kernel"). Label `can`; one VM at a time (RESOURCE_LOCK canvm), because the machine has 2 cores.
+# kernel"). Label `can`. Each VM is one vCPU thread and there is no lock between the tests:
+# `ctest -j2` runs two VMs at once, one per core. Every test runs by default
+# (BTDMP_FULL_EMULATION leaves none of these out: the whole label fits the 5-minute budget).
 #
 # Missing QEMU or kernel is a failing test, not a skip: a CI job that shows green without having
 # booted a single VM would hide that the CAN path is untested. Configure with
@@ -33,10 +35,14 @@ if(NOT BTDMP_QEMU_X86 OR NOT canvm_kernels)
 endif()
 
 # canvm_add_test(NAME SCRIPT [KVASER] [TIMEOUT s] [ENV NAME=VALUE...] [FILES file...]
-#                [EXPECT_EXIT code] [PASS_REGEX re] [FIXTURES fixture])
-# runs SCRIPT in a VM; the test passes when the script exits 0 (or EXPECT_EXIT).
+#                [EXPECT_EXIT code] [PASS_REGEX re] [FIXTURES fixture] [COST s] [HOST_CHECK cmd...])
+# runs SCRIPT in a VM; the test passes when the script exits 0 (or EXPECT_EXIT) and then, with
+# HOST_CHECK, the command (with the test's out directory as its last argument and ENV in its
+# environment) exits 0: judging what the VM left needs no kernel, so it runs on the host.
+# COST (the expected seconds) lets ctest -j start the longest tests first on a fresh build tree.
 function(canvm_add_test name script)
-  cmake_parse_arguments(PARSE_ARGV 2 arg "KVASER" "TIMEOUT;EXPECT_EXIT;PASS_REGEX;FIXTURES" "ENV;FILES")
+  cmake_parse_arguments(PARSE_ARGV 2 arg "KVASER" "TIMEOUT;EXPECT_EXIT;PASS_REGEX;FIXTURES;COST"
+                        "ENV;FILES;HOST_CHECK")
   if(NOT arg_TIMEOUT)
     set(arg_TIMEOUT 90)
   endif()
@@ -53,6 +59,10 @@ function(canvm_add_test name script)
   # The out directory is emptied first so that a check never reads a previous run's log.
   set(command sh -c "rm -rf \"$1\" && shift && exec \"$@\"" canvm ${out}
       ${canvm_run} ${options} ${canvm_dir}/${script} ${arg_FILES})
+  if(arg_HOST_CHECK)
+    list(JOIN arg_HOST_CHECK "\" \"" check)
+    set(command sh -c "\"$@\" || exit\nexec \"${check}\" \"${out}\"" canvm ${command})
+  endif()
   if(DEFINED arg_EXPECT_EXIT)
     # Newlines, not semicolons, separate the commands: CMake would split the list at a ';'.
     set(command sh -c "\"$@\"\nrc=$?\necho \"canvm exit $rc\"\n[ $rc = ${arg_EXPECT_EXIT} ]" canvm
@@ -63,7 +73,13 @@ function(canvm_add_test name script)
   math(EXPR ctest_timeout "${arg_TIMEOUT} + 30")
   # The runner's cache (base initramfs, uncompressed kernel) in the build tree, not in $HOME.
   set_tests_properties("${test_name}" PROPERTIES LABELS can TIMEOUT ${ctest_timeout}
-                       RESOURCE_LOCK canvm ENVIRONMENT CANVM_CACHE=${CMAKE_BINARY_DIR}/canvm-cache)
+                       ENVIRONMENT "CANVM_CACHE=${CMAKE_BINARY_DIR}/canvm-cache")
+  if(arg_HOST_CHECK AND arg_ENV)
+    set_property(TEST "${test_name}" APPEND PROPERTY ENVIRONMENT ${arg_ENV})
+  endif()
+  if(arg_COST)
+    set_tests_properties("${test_name}" PROPERTIES COST ${arg_COST})
+  endif()
   if(arg_FIXTURES)
     set_tests_properties("${test_name}" PROPERTIES FIXTURES_REQUIRED ${arg_FIXTURES})
   endif()
@@ -116,47 +132,47 @@ if(NOT TARGET btdmp-controller)
 endif()
 set(canvm_bins $<TARGET_FILE:btdmp> $<TARGET_FILE:btdmp-controller> $<TARGET_FILE:can_bridge>)
 function(canvm_add_episode name model)
-  canvm_add_test("${name}" episode.sh TIMEOUT 120 FIXTURES canvm_models
+  canvm_add_test("${name}" episode.sh TIMEOUT 120 FIXTURES canvm_models COST 50
                  FILES ${canvm_bins} ${canvm_dir}/receivers.sh=/data/receivers.sh
-                       ${canvm_models}/${model}.json=/data/model.json ${ARGN})
+                       ${canvm_models}/${model}.json=/data/model.json
+                 HOST_CHECK ${canvm_dir}/episode_check.sh $<TARGET_FILE:btdmp>
+                            ${canvm_models}/${model}.json ${ARGN})
 endfunction()
-set(canvm_scenarios O1)
-if(BTDMP_FULL_EMULATION)
-  list(APPEND canvm_scenarios O2 O3)
-endif()
-foreach(s ${canvm_scenarios})
+foreach(s O1 O2 O3)
   canvm_add_episode("episode ${s} on vcan0 (CAN FD, SYNC): succeeds, log clean" ${s}
                     ENV SCENARIO=${s})
 endforeach()
-if(BTDMP_FULL_EMULATION)
-  canvm_add_episode("episode combined model, O1 with S1-occupied@1.0 (Table 2): succeeds, log clean"
-                    combined ENV SCENARIO=O1 DISTURB=S1-occupied@1.0)
-endif()
+canvm_add_episode("episode combined model, O1 with S1-occupied@1.0 (Table 2): succeeds, log clean"
+                  combined ENV SCENARIO=O1 DISTURB=S1-occupied@1.0 COST 70)
 canvm_add_episode("episode O1 through two kvaser_pci cards (classic CAN, 1 Mbit/s)" O1 KVASER
                   ENV SCENARIO=O1 BUS=classic CTRL_IF=can0 ARM_IF=can1)
 # Faults between the two processes (can_bridge vcan0 <-> vcan1, the bridge's clock starting at
 # the Start command 0x181 and counting 1 ms per SYNC: bus time; FeedbackFd is 0x302), each its
-# own test. Under 10 % loss a lost SYNC or setpoint costs armsim its setpoint timeout: 20 ms, not
-# the default 2 s (which the controller's 1 s SYNC timeout would take for a lost bus master).
+# own test. Under 10 % loss a lost SYNC or setpoint costs armsim its setpoint timeout of wall
+# time: 5 ms, not the default 2 s (which the controller's 1 s SYNC timeout would take for a lost
+# bus master); the median answer under TCG is 0.3 ms, and one later than 5 ms is a lost cycle,
+# which is what the test injects anyway. The loss starts with the first cycle after Start
+# (@1: armsim's Start has no retry, a lost Start or answer would be a refusal), and the answer
+# to Start keeps its own 2 s (--start-timeout-ms).
 function(canvm_add_fault name)
   canvm_add_episode("fault: ${name}" O1 ENV SCENARIO=O1 FAULT=1 ${ARGN})
 endfunction()
 canvm_add_fault("10 % random frame loss (under the watchdog: succeeds without reset)"
-                "BRIDGE=--seed 1 --rule drop:any:0.1" EXPECT_EMCY=any
-                "ARMSIM_ARGS=--setpoint-timeout-ms 20")
+                "BRIDGE=--seed 1 --clock-from 0x181 --sync-clock-us 1000 --rule drop:any:0.1@1+1000000"
+                EXPECT_EMCY=any "ARMSIM_ARGS=--setpoint-timeout-ms 5 --start-timeout-ms 2000"
+                COST 90)
 canvm_add_fault("20 ms feedback blackout at 2 s: holds at the watchdog, succeeds after reset"
                 "BRIDGE=--clock-from 0x181 --sync-clock-us 1000 --rule drop:0x302@2000+20" ARMSIM_ARGS=--reset-faults)
-if(NOT BTDMP_FULL_EMULATION)
-  return()
-endif()
 canvm_add_fault("corrupted feedback CRCs for 100 ms: holds, succeeds after reset"
                 "BRIDGE=--clock-from 0x181 --sync-clock-us 1000 --rule corrupt:0x302@2000+100" ARMSIM_ARGS=--reset-faults)
 canvm_add_fault("stale, replayed feedback alive counters for 100 ms: holds, succeeds after reset"
                 "BRIDGE=--clock-from 0x181 --sync-clock-us 1000 --rule replay:0x302@2000+100" ARMSIM_ARGS=--reset-faults)
 canvm_add_fault("wrong feedback lengths for 100 ms: holds, succeeds after reset"
                 "BRIDGE=--clock-from 0x181 --sync-clock-us 1000 --rule length:0x302@2000+100" ARMSIM_ARGS=--reset-faults)
-canvm_add_fault("a flood of an unknown id (0x010) every 0.2 ms"
-                "FLOOD=-I 010 -L 8 -D r -g 0.2" EXPECT_EMCY=any)
-canvm_add_fault("the controller's interface down for 50 ms at 3 s: holds, succeeds after reset"
-                "BRIDGE=--seed 1" "UPDOWN=3 0.05" LOG_IF=vcan1 ARM_IF=vcan1
+# The flood: cangen bursts of 5 frames every millisecond (one wake-up per burst, not per frame:
+# under TCG the wake-ups, not the frames, were what cost), 5000 frames/s as the 0.2 ms gap before.
+canvm_add_fault("a flood of an unknown id (0x010), 5 frames every 1 ms"
+                "FLOOD=-I 010 -L 8 -D r -g 1 -c 5" EXPECT_EMCY=any COST 90)
+canvm_add_fault("the controller's interface down for 50 ms at 3 s (bus time): holds, succeeds after reset"
+                "BRIDGE=--seed 1" "UPDOWN=3000 0.05" LOG_IF=vcan1 ARM_IF=vcan1
                 ARMSIM_ARGS=--reset-faults)

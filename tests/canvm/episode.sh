@@ -1,6 +1,8 @@
 # One episode over SocketCAN: btdmp-controller and btdmp armsim as two processes, the bus logged
-# with candump, the log judged by btdmp can-check. With FAULT set, the two sit on either side of
-# can_bridge (or a flood, or an interface going down) and the fault checks apply instead.
+# with candump. With FAULT set, the two sit on either side of can_bridge (or a flood, or an
+# interface going down). What needs the kernel runs here; the judgement does not: the exit codes
+# go to codes.txt and tests/canvm/episode_check.sh judges them and the log on the host after the
+# VM has stopped (can-check and replay of the log there take milliseconds, under TCG seconds).
 #
 # Environment (tests/canvm/canvm.cmake sets it per test):
 #   SCENARIO   O1|O2|O3                 MODEL   the model in the guest (default /data/model.json)
@@ -10,15 +12,16 @@
 #   DISTURB    armsim --disturb values, space-separated (e.g. "S1-occupied@1.0")
 #   BRIDGE     can_bridge arguments between CTRL_IF and ARM_IF (e.g. "--rule drop:any:0.1")
 #   FLOOD      cangen arguments run on ARM_IF during the episode (e.g. "-g 0 -I r -L r")
-#   UPDOWN     "T D": take UPDOWN_IF (default CTRL_IF) down at T s after armsim starts, for D s
+#   UPDOWN     "N D": take UPDOWN_IF (default CTRL_IF) down after armsim's Nth SYNC (N ms of bus
+#              time at 1 kHz, however slowly TCG runs), for D s of wall time
 #   LOG_IF     the interface candump logs (default CTRL_IF)
 #   ARMSIM_ARGS more armsim arguments (e.g. "--reset-faults": the arm's supervisor sends
 #              ResetFault 50 cycles after a reported fault)
 #   WATCHDOG_CYCLES the controller's watchdog in periods (btdmp-controller's default, 10)
 #   FAULT      set: a fault test (below); EXPECT_SUCCESS 1 (default), 0 or any; EXPECT_EMCY 1
 #              (default) or any
-# Checks, clean episode: armsim exits 0 printing "success 1" last; the controller exits 0 on
-# SIGTERM; can-check of the log exits 0 and reports 0 E2E errors, 0 invalid frames, 0 missing
+# Checks (made by episode_check.sh), clean episode: armsim exits 0 printing "success 1" last;
+# the controller exits 0 on SIGTERM; can-check of the log exits 0 and reports 0 E2E errors, 0 invalid frames, 0 missing
 # setpoints, and as many setpoints as SYNCs (one setpoint per SYNC); btdmp replay of the log
 # reproduces every setpoint frame bit for bit.
 # Checks, fault test: no process dies of a signal or errs (armsim 0 or 1, controller 0, bridge
@@ -38,14 +41,15 @@ EXPECT_EMCY=${EXPECT_EMCY:-1}
 LOG_IF=${LOG_IF:-$CTRL_IF}
 UPDOWN_IF=${UPDOWN_IF:-$CTRL_IF}
 . /data/receivers.sh  # receivers, wait_receiver
-failures=0
-check() {
-  if "$@"; then echo "ok: $what"; else echo "FAIL: $what"; failures=$((failures + 1)); fi
-}
-field() { sed -n "s/^$1 \([0-9]*\)$/\1/p" check.txt | tail -n 1; }  # a "name N" line of can-check
 t0=$(cut -d' ' -f1 /proc/uptime)
 elapsed() { awk -v a="$t0" -v b="$(cut -d' ' -f1 /proc/uptime)" 'BEGIN { printf "%.2f", b - a }'; }
 
+# SCHED_BATCH for this shell and so for every process it starts: a woken process then waits for
+# the running one to block instead of preempting it. The lockstep is unchanged (armsim sends its
+# cycle's frames, then waits for the setpoint), but each of them wakes once per cycle instead of
+# once per frame: an O1 episode made 35,000 context switches instead of 95,000 and QEMU took
+# 35 % less CPU (docs/can.md, "Timings"). Under TCG a context switch is dear.
+chrt -b -p 0 $$ || echo "episode: SCHED_BATCH refused, going on without it"
 # Socket buffers big enough that candump, the bridge and the two ends drop nothing while the
 # emulated CPU is busy elsewhere (a dropped frame in the log looks like a protocol error).
 echo 16777216 >/proc/sys/net/core/rmem_max
@@ -56,6 +60,7 @@ candump -L "$LOG_IF" >bus.log &
 dump=$!
 wait_receiver "$LOG_IF" "$before"
 bridge=
+bridge_rc=
 if [ -n "${BRIDGE:-}" ]; then
   before=$(receivers "$ARM_IF")
   # shellcheck disable=SC2086  # BRIDGE is a list of arguments
@@ -64,13 +69,14 @@ if [ -n "${BRIDGE:-}" ]; then
   wait_receiver "$ARM_IF" "$before"
 fi
 before=$(receivers "$CTRL_IF")
-# SYNC gaps of 56 and 122 ms were seen under TCG right after Start: a 1 s SYNC timeout keeps a
-# slow emulator from looking like a lost bus master.
+# SYNC gaps of 56 and 122 ms were seen under TCG right after Start, and of 1.3 s with two VMs
+# and other builds on the 2-core host (the whole guest stalled: the controller's 100 ms
+# heartbeat stopped too): a 5 s SYNC timeout keeps a starved emulator from looking like a lost
+# bus master. No test injects a lost bus master; the node's SyncLost is tested on the host.
 btdmp-controller --can "$CTRL_IF" --model "$MODEL" --bus "$BUS" --pace "$PACE" \
-  --sync-timeout-us 1000000 >controller.txt 2>&1 &
+  --sync-timeout-us 5000000 >controller.txt 2>&1 &
 ctrl=$!
-wait_receiver "$CTRL_IF" "$before"  # the controller listens before the arm sends Start
-sleep 0.2  # and has loaded its model
+wait_receiver "$CTRL_IF" "$before"  # the controller listens (its model loaded before its socket)
 
 set -- --can "$ARM_IF" --scenario "$SCENARIO" --model "$MODEL" --bus "$BUS"
 for d in ${DISTURB:-}; do set -- "$@" --disturb "$d"; done
@@ -85,7 +91,11 @@ fi
 if [ -n "${UPDOWN:-}" ]; then
   updown_at=${UPDOWN%% *}
   updown_for=${UPDOWN##* }
-  (sleep "$updown_at"; ip link set "$UPDOWN_IF" down; sleep "$updown_for"; ip link set "$UPDOWN_IF" up) &
+  # candump -n exits after N frames of its filter: armsim's SYNCs, seen on its own interface.
+  before=$(receivers "$ARM_IF")
+  (candump -n "$updown_at" "$ARM_IF,080:7FF" >/dev/null; ip link set "$UPDOWN_IF" down
+   sleep "$updown_for"; ip link set "$UPDOWN_IF" up) &
+  wait_receiver "$ARM_IF" "$before"
 fi
 echo "episode: btdmp armsim $* (at $(elapsed) s)"
 btdmp armsim "$@" >armsim.txt 2>&1
@@ -107,47 +117,5 @@ fi
 sleep 0.2  # the controller's last status frame is in the log
 kill -INT "$dump"
 wait "$dump" 2>/dev/null
-echo "episode: $(wc -l <bus.log) frames logged"
-btdmp can-check bus.log --bus "$BUS" >check.txt 2>&1
-check_rc=$?
-cat check.txt
-if [ -z "${FAULT:-}" ]; then
-  btdmp replay bus.log --model "$MODEL" --bus "$BUS" >replay.txt 2>&1
-  replay_rc=$?
-  cat replay.txt
-fi
-
-verdict=$(tail -n 1 armsim.txt)
-what="the controller exits 0 after SIGTERM (got $ctrl_rc)" check [ "$ctrl_rc" = 0 ]
-if [ -z "${FAULT:-}" ]; then
-  what="armsim exits 0 (got $arm_rc)" check [ "$arm_rc" = 0 ]
-  what="armsim's last line is 'success 1' (got '$verdict')" check [ "$verdict" = "success 1" ]
-  what="can-check exits 0 (got $check_rc)" check [ "$check_rc" = 0 ]
-  for f in e2e_errors invalid_frames missing_setpoints; do
-    what="can-check: $f 0 (got '$(field $f)')" check [ "$(field $f)" = 0 ]
-  done
-  what="can-check: frames, SYNCs and setpoints present" check [ "$(field frames)" -gt 0 -a "$(field sync)" -gt 0 ]
-  what="can-check: one setpoint per SYNC ($(field setpoints) setpoints, $(field sync) SYNCs)" \
-    check [ "$(field setpoints)" = "$(field sync)" ]
-  what="btdmp replay reproduces the controller's setpoints bit for bit ($(tail -n 1 replay.txt))" \
-    check [ "$replay_rc" = 0 ]
-else
-  what="armsim ends with a verdict, not a crash (exit $arm_rc)" check [ "$arm_rc" = 0 -o "$arm_rc" = 1 ]
-  [ -n "$bridge" ] && what="the bridge exits 0 (got $bridge_rc)" check [ "$bridge_rc" = 0 ]
-  what="can-check ran to the end (exit $check_rc; signals are >= 128)" check [ "$check_rc" -lt 128 ]
-  what="can-check: limit_violations 0 (got '$(field limit_violations)')" \
-    check [ "$(field limit_violations)" = 0 ]
-  stale=$(sed -n 's/^stale_hold_cycles \(-*[0-9]*\)$/\1/p' check.txt)
-  wd=${WATCHDOG_CYCLES:-10}
-  if [ -n "$stale" ] && [ "$stale" -ge 0 ]; then
-    what="stale-input hold within 2 periods of the watchdog ($stale periods, watchdog $wd)" \
-      check [ "$stale" -ge "$wd" -a "$stale" -le $((wd + 2)) ]
-  fi
-  [ "$EXPECT_EMCY" = 1 ] && what="the controller sent an EMCY frame (0x081)" check grep -q ' 081#' bus.log
-  case $EXPECT_SUCCESS in
-    1 | 0) what="armsim's verdict is 'success $EXPECT_SUCCESS' (got '$verdict')" \
-             check [ "$verdict" = "success $EXPECT_SUCCESS" ] ;;
-  esac
-fi
-echo "episode: $failures failures, $(elapsed) s"
-[ "$failures" = 0 ]
+echo "episode: $(wc -l <bus.log) frames logged, $(elapsed) s"
+printf 'ctrl_rc=%s\narm_rc=%s\nbridge_rc=%s\n' "$ctrl_rc" "$arm_rc" "$bridge_rc" >codes.txt
