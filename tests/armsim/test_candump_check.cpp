@@ -225,6 +225,15 @@ TEST_CASE("can-check: setpoints beyond the speed or acceleration limit are count
   // The same motion over 2 ms periods is within both (1.5 m/s, 50 m/s^2 is still over: index 4).
   CHECK(armsim::limit_violations(sp, rt::Limits{}, 0.002, can::Bus::Fd) ==
         std::vector<std::size_t>{4});
+  // Two setpoints missing before index 3 (three 1 ms periods since index 2): 3 mm in 3 ms is
+  // 1 m/s, within the limit; the velocity step at index 4 (one period) is still over.
+  CHECK(armsim::limit_violations(sp, rt::Limits{}, 0.001, can::Bus::Fd, {1, 1, 1, 3, 1}) ==
+        std::vector<std::size_t>{4});
+  // A gap does not excuse a jump beyond what its periods allow: 3 mm in 2 ms is 1.5 m/s (under
+  // 1.7), 4 mm would be 2 m/s (over).
+  sp[3].position[0] = rt::real(0.006);
+  CHECK(armsim::limit_violations(sp, rt::Limits{}, 0.001, can::Bus::Fd, {1, 1, 1, 2, 1}) ==
+        std::vector<std::size_t>{3, 4});
 }
 
 TEST_CASE("can-check: the SYNC periods from the last accepted feedback to a stale-input EMCY",

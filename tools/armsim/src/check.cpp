@@ -105,8 +105,11 @@ class Checker {
   void frame(const LogFrame& lf, std::size_t line);
   CheckReport finish() {
     close_period();
+    std::vector<std::uint32_t> periods(setpoint_sync_.size(), 1);
+    for (std::size_t i = 1; i < periods.size(); ++i)
+      periods[i] = setpoint_sync_[i] - setpoint_sync_[i - 1];
     const std::vector<std::size_t> over =
-        limit_violations(setpoints_, limits_, period_us_ * 1e-6, link_.bus);
+        limit_violations(setpoints_, limits_, period_us_ * 1e-6, link_.bus, periods);
     r_.limit_violations = static_cast<std::uint32_t>(over.size());
     for (std::size_t i = 0; i < over.size() && i < 3; ++i)
       problem(0, "setpoint " + std::to_string(over[i]) + " beyond the controller's limits");
@@ -137,6 +140,7 @@ class Checker {
   can::Assembler setpoint_{};
   can::SetpointMsg building_{};
   std::vector<can::SetpointMsg> setpoints_;
+  std::vector<std::uint32_t> setpoint_sync_;  // SYNCs seen when each setpoint completed
   rt::Limits limits_;
   std::uint32_t period_us_;
   bool in_period_ = false;
@@ -197,6 +201,7 @@ void Checker::period(const can::Frame& f, can::Part part, std::size_t line) {
     can::decode_setpoint(link_, f, building_);  // valid(): it decodes
     if (can::assembler_add(setpoint_, part, can::e2e_counter(can::part_spec(link_, part), f))) {
       setpoints_.push_back(building_);
+      setpoint_sync_.push_back(r_.sync);
       ++r_.setpoints;
       ++period_setpoints_;
     }
@@ -249,7 +254,8 @@ double norm3(const rt::real* v) {
 }
 
 std::vector<std::size_t> limit_violations(const std::vector<can::SetpointMsg>& sp,
-                                          const rt::Limits& l, double dt, can::Bus bus) {
+                                          const rt::Limits& l, double period_s, can::Bus bus,
+                                          const std::vector<std::uint32_t>& periods) {
   // Worst quantisation per component (docs/can.md): a difference of two values is off by at
   // most twice that, a 3-vector by sqrt(3) times more.
   const double root3 = std::sqrt(3.0);
@@ -260,6 +266,9 @@ std::vector<std::size_t> limit_violations(const std::vector<can::SetpointMsg>& s
     bool bad = norm3(sp[i].velocity) > l.max_speed + dv_q / 2 ||
                norm3(sp[i].angular_velocity) > l.max_angular_speed + dw_q / 2;
     if (i > 0) {
+      // Setpoints lost on the way (a link down, a dropped frame) leave a gap of several periods:
+      // the controller may have moved through it within the limits of each period.
+      const double dt = period_s * (i < periods.size() && periods[i] > 1 ? periods[i] : 1);
       rt::real dv[3], dw[3], dp[3];
       for (int k = 0; k < 3; ++k) {
         dv[k] = sp[i].velocity[k] - sp[i - 1].velocity[k];

@@ -38,11 +38,14 @@ struct CheckReport {
 };
 
 // The indices of the setpoints that command more than the limits allow: speed, angular speed,
-// the step between two setpoints one period apart (position, velocity, angular velocity), each
-// with the wire's quantisation as allowance (docs/can.md, "Signals and scalings").
+// the step between two consecutive setpoints (position, velocity, angular velocity) over the
+// periods between them, each with the wire's quantisation as allowance (docs/can.md, "Signals and
+// scalings"). periods[i] is the number of periods from setpoint i - 1 to setpoint i (the SYNCs
+// between them: more than 1 where setpoints are missing from the log); empty = 1 each.
 std::vector<std::size_t> limit_violations(const std::vector<rt::can::SetpointMsg>& setpoints,
                                           const rt::Limits& limits, double period_s,
-                                          rt::can::Bus bus);
+                                          rt::can::Bus bus,
+                                          const std::vector<std::uint32_t>& periods = {});
 
 // `limits` and `period_us` are the controller's (its defaults: rt::Limits{} and the bus's cycle).
 CheckReport check_log(const std::vector<LogFrame>& log, const rt::can::Link& link,
