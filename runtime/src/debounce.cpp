@@ -1,47 +1,88 @@
 #include "btdmp/rt/debounce.hpp"
 
 namespace btdmp::rt {
+namespace {
+
+std::uint32_t limit_of(const Model& m, std::uint16_t i) {
+  return m.debounce_us != nullptr ? m.debounce_us[i] : 0u;
+}
+
+void prime(FeatureFilter& f, const Model& m, const real* raw) {
+  for (std::uint16_t i = 0; i < m.feature_count; ++i) {
+    f.value[i] = raw[i];
+    f.differs[i] = false;
+    // Settled: the first sample is trusted as is, and a change right after it waits only for
+    // its own debounce time.
+    f.run_us[i] = limit_of(m, i);
+  }
+  f.pending = 0;
+  f.primed = true;
+  ++f.generation;
+}
+
+// Advances feature i's run by one period (or restarts it when the relation to the seen value
+// flipped) and returns whether it is settled. Saturates at `limit`, so it never overflows.
+bool settle(FeatureFilter& f, std::uint16_t i, bool differs, std::uint32_t limit,
+            std::uint32_t period_us) {
+  if (differs != f.differs[i]) {
+    f.differs[i] = differs;
+    f.run_us[i] = 0;  // the first sample of the new relation counts 0
+  } else if (f.run_us[i] < limit) {
+    f.run_us[i] = limit - f.run_us[i] <= period_us ? limit : f.run_us[i] + period_us;
+  }
+  return f.run_us[i] >= limit;
+}
+
+// The tree takes the raw value of every debounced feature; they are all settled, so their runs
+// go on (a change back must wait its own time again).
+void commit(FeatureFilter& f, const Model& m, const real* raw, std::uint16_t from) {
+  for (std::uint16_t i = from; i < m.feature_count; ++i) {
+    if (f.differs[i]) {
+      f.value[i] = raw[i];
+      f.differs[i] = false;
+    }
+  }
+  f.pending = 0;
+}
+
+}  // namespace
 
 void debounce(FeatureFilter& f, const Model& m, const real* raw, std::uint32_t period_us) {
   const std::uint16_t n = m.feature_count;
   if (!f.primed) {
-    for (std::uint16_t i = 0; i < n; ++i) {
-      f.value[i] = raw[i];
-      f.pending_us[i] = 0;
-    }
-    f.pending = 0;
-    f.primed = true;
-    ++f.generation;
+    prime(f, m, raw);
     return;
   }
   std::uint16_t i = 0;
   if (f.pending == 0) {
-    // The usual cycle: nothing pending, so features equal to what the tree sees need no write;
-    // one compare each until the first that differs.
+    // The usual cycle: every feature equal and settled, so those equal to what the tree sees
+    // need no write; one compare each until the first that differs.
     while (i < n && raw[i] == f.value[i]) ++i;
     if (i == n) return;
   }
+  const std::uint16_t from = i;  // features before it are equal and settled
   bool changed = false;
-  std::uint16_t pending = 0;  // of features i..n-1; those before i have none (fast path)
+  bool all_settled = true;
+  bool any_differs = false;
+  std::uint16_t pending = 0;
   for (; i < n; ++i) {
-    if (raw[i] == f.value[i]) {
-      f.pending_us[i] = 0;  // a flicker that ended before its time: never seen
+    const bool differs = raw[i] != f.value[i];
+    const std::uint32_t limit = limit_of(m, i);
+    if (limit == 0) {  // not debounced: passed through, and never holds the others back
+      if (differs) f.value[i] = raw[i];
+      changed |= differs;
       continue;
     }
-    const std::uint32_t limit = m.debounce_us != nullptr ? m.debounce_us[i] : 0u;
-    // The first differing sample counts 0, each later one a period more; pending_us holds that
-    // plus one period, so that 0 can mean "nothing pending" without a flag.
-    const std::uint32_t held = f.pending_us[i] + period_us;
-    if (held - period_us >= limit) {
-      f.value[i] = raw[i];
-      f.pending_us[i] = 0;
-      changed = true;
-    } else {
-      f.pending_us[i] = held;
-      ++pending;
-    }
+    const bool settled = settle(f, i, differs, limit, period_us);
+    all_settled &= settled;
+    any_differs |= differs;
+    if (differs || !settled) ++pending;
   }
   f.pending = pending;
+  if (any_differs && all_settled) {
+    commit(f, m, raw, from);
+    changed = true;
+  }
   if (changed) ++f.generation;
 }
 

@@ -314,18 +314,24 @@ TEST_CASE("the loop is found when the action really plays its DMP to the end") {
 }
 
 TEST_CASE("the filter on three features at once, against a hand-computed schedule") {
-  // P = 1 ms; feature 0 needs 2 ms, feature 1 none, feature 2 3 ms.
+  // P = 1 ms; feature 0 needs 2 ms, feature 1 none, feature 2 3 ms. Features 0 and 2 change
+  // together at sample 1; feature 2 flickers back at sample 4, which restarts the wait of both.
   const std::uint32_t d[] = {2000, 0, 3000};
   rt::Model m = condition_model(d);
   m.feature_count = 3;
   rt::FeatureFilter f;
   const int raw[9][3] = {{0, 0, 0}, {1, 0, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 0},
                          {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}};
-  // What the tree sees after each sample (worked out from the rule, see docs/controller.md).
-  const int seen[9][3] = {{0, 0, 0}, {0, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 1, 0},
-                          {1, 1, 0}, {1, 1, 0}, {1, 1, 0}, {1, 1, 1}};
+  // What the tree sees after each sample, worked out from the rule (docs/controller.md):
+  // 0: taken as is. 1: both changes pending (runs 0 ms). 2: feature 1 passes through at once.
+  // 3: feature 0 has held 2 ms (settled), feature 2 only 2 of its 3 ms: nothing commits.
+  // 4: feature 2 equals the seen 0 again, its run restarts (0 ms). 5: it differs again (0 ms).
+  // 6, 7: 1 and 2 ms. 8: 3 ms, every debounced feature settled: 0 and 2 commit together.
+  // (Each feature on its own would have let the tree see feature 0 alone from sample 3.)
+  const int seen[9][3] = {{0, 0, 0}, {0, 0, 0}, {0, 1, 0}, {0, 1, 0}, {0, 1, 0},
+                          {0, 1, 0}, {0, 1, 0}, {0, 1, 0}, {1, 1, 1}};
   // The change counter moves at the first sample and where any seen value changes.
-  const bool moved[9] = {true, false, true, true, false, false, false, false, true};
+  const bool moved[9] = {true, false, true, false, false, false, false, false, true};
   std::uint32_t generation = f.generation;
   for (int k = 0; k < 9; ++k) {
     rt::real in[3];
@@ -343,4 +349,144 @@ TEST_CASE("the filter on three features at once, against a hand-computed schedul
   CHECK(f.value[0] == 0);
   CHECK(f.value[2] == 0);
   CHECK(f.generation != generation);
+}
+
+namespace {
+
+// Feeds `raw` (one row of feature_count values per sample) through a fresh filter and returns
+// what the tree saw after each sample.
+std::vector<std::vector<int>> filtered(const rt::Model& m, std::uint32_t period_us,
+                                       const std::vector<std::vector<int>>& raw) {
+  rt::FeatureFilter f;
+  std::vector<std::vector<int>> out;
+  for (const std::vector<int>& row : raw) {
+    rt::real in[rt::kMaxFeatures] = {};
+    for (std::size_t i = 0; i < row.size(); ++i) in[i] = rt::real(row[i]);
+    rt::debounce(f, m, in, period_us);
+    std::vector<int> v;
+    for (std::size_t i = 0; i < row.size(); ++i) v.push_back(static_cast<int>(f.value[i]));
+    out.push_back(v);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("a pick-up whose second feature flickers at the end of its wait is seen whole") {
+  // The O3 recovery failure (docs/experiments.md): 1 kHz control, 30 Hz camera (a frame holds
+  // 33 samples), S0 and SHOVEL both debounced 66 ms. At sample 100 S0 goes 1 -> 0 and SHOVEL
+  // 0 -> 1 in the same frame; SHOVEL reads 0 in the frame of samples 166-198 (a flip), 1 after.
+  // Per feature, S0 would be seen alone from 166 to 264: S0 = 0 with SHOVEL = 0, the state of
+  // the ball in flight. Jointly: SHOVEL's relation to the seen 0 changes at 166 and at 199, so
+  // it settles at 199 + 66 = 265, when both commit; until then the tree sees the old state.
+  const std::uint32_t d[] = {66'000, 66'000};
+  rt::Model m = condition_model(d);
+  std::vector<std::vector<int>> raw;
+  for (int k = 0; k < 400; ++k) {
+    const int s0 = k < 100 ? 1 : 0;
+    const int shovel = k < 100 || (k >= 166 && k <= 198) ? 0 : 1;
+    raw.push_back({s0, shovel});
+  }
+  const std::vector<std::vector<int>> s = filtered(m, 1000, raw);
+  for (int k = 0; k < 400; ++k) {
+    INFO("sample " << k);
+    CHECK(s[k] == (k < 265 ? std::vector<int>{1, 0} : std::vector<int>{0, 1}));
+  }
+}
+
+TEST_CASE("a feature that never stops changing is sampled and held, and delays no other") {
+  // Feature 0 takes the value k at sample k (a continuous reading), feature 1 (boolean) goes to
+  // 1 at sample 2; both debounced 3 ms at 1 ms. Feature 0 differs from what the tree sees from
+  // sample 1 on and is settled from 4 (0, 1, 2, 3 ms), but feature 1 has held its change only
+  // 2 ms then, so nothing commits before 5, where both have: the tree sees (5, 1), feature 1
+  // 3 ms after its change, as it would alone. Feature 0 then differs again from 6 (6 != 5),
+  // settles at 9 and commits its value 9: a sample-and-hold refreshed every 4 samples.
+  const std::uint32_t d[] = {3000, 3000};
+  rt::Model m = condition_model(d);
+  std::vector<std::vector<int>> raw;
+  for (int k = 0; k < 14; ++k) raw.push_back({k, k >= 2 ? 1 : 0});
+  const std::vector<std::vector<int>> want = {{0, 0}, {0, 0}, {0, 0}, {0, 0}, {0, 0},
+                                              {5, 1}, {5, 1}, {5, 1}, {5, 1}, {9, 1},
+                                              {9, 1}, {9, 1}, {9, 1}, {13, 1}};
+  CHECK(filtered(m, 1000, raw) == want);
+}
+
+namespace {
+
+// The rule restated over the whole history, for boolean features (an independent reference:
+// no timers, only the definition). seen(k) = seen(k-1) with the features of time 0 passed
+// through, and all debounced features set to raw(k) when one of them differs from seen(k-1) and
+// each debounced f has read the same value at every sample of [k - m_f, k] after the first
+// (m_f = the fewest periods that reach D_f): a sample m_f periods after the last change.
+std::vector<std::vector<int>> reference(const std::vector<std::uint32_t>& d,
+                                        std::uint32_t period_us,
+                                        const std::vector<std::vector<int>>& raw) {
+  std::vector<std::vector<int>> out{raw[0]};
+  for (std::size_t k = 1; k < raw.size(); ++k) {
+    std::vector<int> s = out.back();
+    bool differs = false, settled = true;
+    for (std::size_t f = 0; f < d.size(); ++f) {
+      if (d[f] == 0) {
+        s[f] = raw[k][f];
+        continue;
+      }
+      differs |= raw[k][f] != s[f];
+      const std::size_t m = (d[f] + period_us - 1) / period_us;
+      for (std::size_t j = k >= m ? k - m : 0; j < k; ++j) settled &= raw[j][f] == raw[k][f];
+    }
+    if (differs && settled) {
+      for (std::size_t f = 0; f < d.size(); ++f) s[f] = raw[k][f];
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("the filter equals the rule's reference on random flickering camera streams") {
+  std::uint32_t lcg = 2024;
+  const auto next = [&lcg](std::uint32_t n) {
+    lcg = lcg * 1664525u + 1013904223u;
+    return (lcg >> 8) % n;
+  };
+  const std::uint32_t periods[] = {1000, 2500, 3000};
+  const std::uint32_t times[] = {0, 1000, 2500, 5000, 7000, 33'000, 66'000};
+  int commits = 0, held_back = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const std::uint32_t period = periods[next(3)];
+    const std::size_t n = 1 + next(6);
+    std::vector<std::uint32_t> d(n);
+    for (std::uint32_t& t : d) t = times[next(7)];
+    // Camera frames of 1-40 samples; per frame each feature changes for good (5 %) or reads
+    // inverted for that frame only (10 %).
+    std::vector<int> truth(n);
+    for (int& v : truth) v = static_cast<int>(next(2));
+    std::vector<std::vector<int>> raw;
+    while (raw.size() < 600) {
+      std::vector<int> frame = truth;
+      for (std::size_t f = 0; f < n; ++f) {
+        const std::uint32_t r = next(100);
+        if (r < 5)
+          truth[f] = frame[f] = 1 - truth[f];
+        else if (r < 15)
+          frame[f] = 1 - frame[f];
+      }
+      for (std::uint32_t s = 1 + next(40); s > 0 && raw.size() < 600; --s) raw.push_back(frame);
+    }
+    std::vector<std::uint32_t> dm = d;
+    dm.resize(rt::kMaxFeatures);
+    rt::Model m = condition_model(dm.data());
+    m.feature_count = static_cast<std::uint16_t>(n);
+    const std::vector<std::vector<int>> got = filtered(m, period, raw);
+    const std::vector<std::vector<int>> want = reference(d, period, raw);
+    for (std::size_t k = 0; k < raw.size(); ++k) {
+      INFO("trial " << trial << " sample " << k << " period " << period << " features " << n);
+      REQUIRE(got[k] == want[k]);
+      if (k > 0 && got[k] != got[k - 1]) ++commits;
+      if (k > 0 && got[k] != raw[k]) ++held_back;
+    }
+  }
+  CHECK(commits > 1000);    // the streams made the filter change its output often
+  CHECK(held_back > 1000);  // and hold changes back often
 }

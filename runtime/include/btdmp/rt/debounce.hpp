@@ -1,5 +1,5 @@
-// Condition debouncing: the feature vector the tree reads, filtered so that a change reaches the
-// tree only after it has persisted for the feature's Model::debounce_us (docs/controller.md,
+// Condition debouncing: the feature vector the tree reads, filtered so that the tree sees a
+// change only once the whole vector of debounced features has settled (docs/controller.md,
 // "Debounce"). Fixed memory (kMaxFeatures entries), no heap, O(feature_count) per cycle, integer
 // microseconds only.
 #pragma once
@@ -12,14 +12,18 @@ namespace btdmp::rt {
 
 struct FeatureFilter {
   real value[kMaxFeatures] = {};  // what the tree sees
-  // Per feature: microseconds the raw value has differed from `value`, counted one control
-  // period per cycle from the first differing sample; 0 = no change pending.
-  std::uint32_t pending_us[kMaxFeatures] = {};
+  // Per debounced feature: microseconds its raw value has kept its relation to `value` (equal,
+  // or different), counted one control period per cycle from 0 at the first sample of that
+  // relation, and capped at the feature's debounce time: at the cap the feature is settled.
+  std::uint32_t run_us[kMaxFeatures] = {};
+  bool differs[kMaxFeatures] = {};  // the relation at the last sample: raw != value
   // Bumped whenever any `value` changes (wraps; only compared for equality): the no-progress
   // guard compares it across an action to see whether the tree's state moved.
   std::uint32_t generation = 0;
-  std::uint16_t pending = 0;  // features with pending_us != 0 (0: the cycle can take a fast path)
-  bool primed = false;        // `value` holds a measurement (false until the first sample)
+  // Debounced features that differ from `value` or are not settled; 0 = every feature equal and
+  // settled, so the cycle can take a fast path.
+  std::uint16_t pending = 0;
+  bool primed = false;  // `value` holds a measurement (false until the first sample)
 };
 
 // Whether the controller runs the filter for this model: a debounce table or a repeat limit.
@@ -28,10 +32,13 @@ constexpr bool filter_enabled(const Model& model) {
 }
 
 // Feeds one sample of model.feature_count raw features taken period_us after the previous one.
-// The first sample after reset is taken as is. A feature whose raw value differs from what the
-// tree sees takes the raw value at the first sample at least debounce_us after the first
-// differing sample; a raw value back to the seen one before that cancels the change. A null
-// debounce table or a debounce of 0 passes the raw value through unchanged.
+// The first sample after reset is taken as is. A feature with debounce time 0 (or no table)
+// passes its raw value through at once. The debounced features (time D > 0) change together:
+// the tree takes the raw value of all of them at the first sample at which at least one differs
+// from what the tree sees and each of them has kept its relation to what the tree sees (equal,
+// or different) for at least its own D. So every change the tree sees persisted for its D, and
+// a flicker of any debounced feature, even one that is not changing, restarts the wait of all:
+// the tree never sees one feature's change without another's that came with it.
 void debounce(FeatureFilter& filter, const Model& model, const real* raw, std::uint32_t period_us);
 
 // Forgets the state: the next sample is taken as is (init, clear_fault). Keeps `generation`
