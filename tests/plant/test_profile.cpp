@@ -7,6 +7,7 @@
 #include <string>
 
 #include "btdmp/plant/profile.hpp"
+#include "btdmp/plant/rng.hpp"
 #include "btdmp/plant/teacher.hpp"
 
 using namespace btdmp::plant;
@@ -74,6 +75,19 @@ TEST_CASE("profile: realistic has the issue's figures, the latency 1 or 2 frames
   // Uniform over two values: 100 +- 3 binomial sigmas (7.1).
   CHECK(ones > 78);
   CHECK(twos > 78);
+  // Independent of the plant's sensor stream (seed ^ the golden ratio, plant_impl.hpp): the
+  // latency must not follow from that stream's first number, which decides the first frame's
+  // first flip. Over 2000 seeds the two agree about half the time (1000 +- 3 sigmas of 22.4).
+  int agree = 0;
+  for (std::uint64_t seed = 1; seed <= 2000; ++seed) {
+    Rng sensors(seed ^ 0x9e3779b97f4a7c15ULL);
+    const bool low = sensors.uniform() < 0.5;
+    agree += low == (profile_sensors(Profile::Realistic, seed).feature_latency_frames == 1);
+  }
+  CHECK(agree > 933);
+  CHECK(agree < 1067);
+  // Seed 1, the committed realistic demos' seed, keeps its latency of 1 frame.
+  CHECK(profile_sensors(Profile::Realistic, 1).feature_latency_frames == 1);
   const TeacherConfig c = profile_teacher(Profile::Realistic, 5);
   CHECK(c.seed == 5);
   CHECK(c.ball_jitter == 0.02);

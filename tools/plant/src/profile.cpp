@@ -33,9 +33,12 @@ SensorConfig profile_sensors(Profile p, std::uint64_t seed) {
   s.pos_sigma = spec.pos_sigma;
   s.rot_sigma = spec.rot_sigma;
   s.flip_prob = spec.flip_prob;
-  // A stream of its own: the seed mixed with a constant (the 64-bit golden ratio), so that the
-  // latency draw is not the first number of the scene's or the sensors' streams.
-  Rng rng(seed ^ 0x9E3779B97F4A7C15ULL);
+  // A stream of its own: the seed mixed with a constant that no other stream uses. (The plant's
+  // sensors use seed ^ the golden ratio, plant_impl.hpp; this draw once used that too, so it
+  // was the sensors' first number: every trial whose first feature read flipped had latency
+  // 1.) Of the odd mixing constants of splitmix64 this is the one with which seed 1, the
+  // committed realistic demos' seed, draws the latency it drew before, so they stay valid.
+  Rng rng(seed ^ 0x94D049BB133111EBULL);
   const int span = spec.latency_max_frames - spec.latency_min_frames + 1;
   const int k = static_cast<int>(rng.uniform() * span);
   s.feature_latency_frames = spec.latency_min_frames + (k < span ? k : span - 1);
