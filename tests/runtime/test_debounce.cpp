@@ -490,3 +490,42 @@ TEST_CASE("the filter equals the rule's reference on random flickering camera st
   CHECK(commits > 1000);    // the streams made the filter change its output often
   CHECK(held_back > 1000);  // and hold changes back often
 }
+
+namespace {
+
+// Sequence [feature 0 is false, feature 1 is false]: Success exactly while the tree sees both
+// false (S0 = 0 with SHOVEL = 0: the ball in flight).
+const rt::Node kBothFalseNodes[] = {{rt::NodeKind::Sequence, 1, 2, 0},
+                                    {rt::NodeKind::Condition, 0, 0, 0},
+                                    {rt::NodeKind::Condition, 0, 0, 1}};
+const rt::ConditionSpec kBothFalseSpecs[] = {{0, rt::CompareOp::LessEq, rt::real(0.5)},
+                                             {1, rt::CompareOp::LessEq, rt::real(0.5)}};
+constexpr rt::Capacity kBothFalseCap{3, 1, 1, 2, 64, 2};
+
+}  // namespace
+
+TEST_CASE("through the controller, the tree never sees half of the flickering pick-up") {
+  // The pick-up of the test above, fed to a controller whose tree succeeds only on S0 = 0 with
+  // SHOVEL = 0. The raw input holds that state at cycles 166-198 (SHOVEL's flip), so without a
+  // debounce the tree sees it there; with 66 ms on both features, never.
+  const auto run = [](const std::uint32_t* d) {
+    rt::Model m{kBothFalseNodes, 3, kBothFalseSpecs, 2, nullptr, 0, nullptr, 0,
+                nullptr,         0, nullptr,         0, 2,       2};
+    m.debounce_us = d;
+    Rig<kBothFalseCap> rig(m, 1000);
+    std::vector<int> both_false;
+    for (int k = 0; k < 400; ++k) {
+      rig.in.features[0] = rt::real(k < 100 ? 1 : 0);
+      rig.in.features[1] = rt::real(k < 100 || (k >= 166 && k <= 198) ? 0 : 1);
+      rig.step();
+      if (rig.out.status == Status::Success) both_false.push_back(k);
+    }
+    return both_false;
+  };
+  const std::uint32_t none[] = {0, 0};
+  std::vector<int> flip;
+  for (int k = 166; k <= 198; ++k) flip.push_back(k);
+  CHECK(run(none) == flip);
+  const std::uint32_t d[] = {66'000, 66'000};
+  CHECK(run(d).empty());
+}
