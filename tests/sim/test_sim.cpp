@@ -167,3 +167,44 @@ TEST_CASE("sim: the ideal profile is the default trial bit for bit, realistic se
   CHECK(real.flip_prob == 0.01);
   CHECK(real.ball_jitter == 0.02);
 }
+
+TEST_CASE("sim: the default end hold is max(0.1 s, largest debounce + largest latency + a frame)",
+          "[sim]") {
+  const sim::SimModel m(Models::get("O1"));
+  rt::Model model = m.model();  // the learned tables, with a debounce table of our own
+  std::vector<std::uint32_t> debounce(model.feature_count, 0);
+  REQUIRE(debounce.size() >= 2);
+  const auto hold_us = [&](plant::Profile p, std::optional<double> explicit_hold = {}) {
+    sim::TrialConfig c = trial(plant::Scenario::O1, 1);
+    sim::apply_profile(c, p);
+    c.end_hold = explicit_hold;
+    return sim::TrialScene(model, m.names(), c).controller_config().end_hold_us;
+  };
+  // By hand, camera at 30 Hz; realistic latency up to 2 frames, ideal 0.
+  SECTION("no debounce table: the 0.1 s floor under both profiles") {
+    CHECK(sim::default_end_hold(model, plant::Profile::Ideal) == 0.1);
+    CHECK(hold_us(plant::Profile::Ideal) == 100'000u);
+    // Realistic: 0 + 2/30 + 1/30 = 0.1 s, the floor again.
+    CHECK(hold_us(plant::Profile::Realistic) == 100'000u);
+  }
+  SECTION("66 ms debounce (the realistic models' proposal), on one feature of several") {
+    debounce[1] = 66'000;
+    debounce[0] = 33'000;
+    model.debounce_us = debounce.data();
+    // Realistic: 0.066 + 2/30 + 1/30 = 0.166 s. Ideal: 0.066 + 1/30 = 0.0993 s, below the floor.
+    CHECK(sim::default_end_hold(model, plant::Profile::Realistic) == Approx(0.166).margin(1e-12));
+    CHECK(hold_us(plant::Profile::Realistic) == 166'000u);
+    CHECK(hold_us(plant::Profile::Ideal) == 100'000u);
+    SECTION("an explicit end hold wins, 0 included") {
+      CHECK(hold_us(plant::Profile::Realistic, 0.25) == 250'000u);
+      CHECK(hold_us(plant::Profile::Realistic, 0.0) == 0u);
+    }
+  }
+  SECTION("a 200 ms debounce on the last feature") {
+    debounce.back() = 200'000;
+    model.debounce_us = debounce.data();
+    // Ideal: 0.2 + 1/30 = 0.23333 s; realistic: 0.2 + 3/30 = 0.3 s.
+    CHECK(hold_us(plant::Profile::Ideal) == 233'333u);
+    CHECK(hold_us(plant::Profile::Realistic) == 300'000u);
+  }
+}

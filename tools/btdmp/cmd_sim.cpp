@@ -26,7 +26,8 @@ struct SimArgs {
   double flip_prob = 0.0;
   std::string profile = "ideal";
   CLI::Option* flip_option = nullptr;
-  double end_hold = sim::TrialConfig{}.end_hold;
+  double end_hold = 0.0;
+  CLI::Option* end_hold_option = nullptr;  // unset: sim::default_end_hold of model and profile
   bool json = false;
   std::string trace;
 };
@@ -87,8 +88,8 @@ void print_summary(const sim::Summary& s, double cpu) {
   std::printf("success_rate %g\n", s.success_rate);
 }
 
-nlohmann::json to_json(const std::vector<sim::TrialResult>& results,
-                       const std::vector<double>& cpu) {
+nlohmann::json to_json(const std::vector<sim::TrialResult>& results, const std::vector<double>& cpu,
+                       double end_hold) {
   const sim::Summary s = sim::summarize(results);
   nlohmann::json trials = nlohmann::json::array();
   for (std::size_t i = 0; i < results.size(); ++i) {
@@ -101,6 +102,7 @@ nlohmann::json to_json(const std::vector<sim::TrialResult>& results,
                       {"actions", r.actions}});
   }
   return {{"success_rate", s.success_rate},
+          {"end_hold_s", end_hold},
           {"successes", s.successes},
           {"ode_messages", plant::Plant::ode_message_count()},
           {"trials", trials},
@@ -120,10 +122,12 @@ int run_sim(const SimArgs& a) {
   sim::apply_profile(config, *plant::parse_profile(a.profile));
   // --flip-prob replaces the profile's flips (to test a model at a harder sensor).
   if (a.flip_option->count() > 0) config.flip_prob = a.flip_prob;
-  if (!(a.end_hold >= 0.0 && a.end_hold <= 10.0)) {
-    throw std::runtime_error("--end-hold must be between 0 and 10 s");
+  if (a.end_hold_option->count() > 0) {
+    if (!(a.end_hold >= 0.0 && a.end_hold <= 10.0)) {
+      throw std::runtime_error("--end-hold must be between 0 and 10 s");
+    }
+    config.end_hold = a.end_hold;
   }
-  config.end_hold = a.end_hold;
   const sim::SimModel model(learn::load_model(a.model));
 
   std::vector<sim::TrialResult> results;
@@ -143,7 +147,9 @@ int run_sim(const SimArgs& a) {
     if (!a.json) print_trial(results.back(), cpu.back());
   }
   if (a.json) {
-    std::cout << to_json(results, cpu).dump(2) << "\n";
+    const double hold =
+        config.end_hold.value_or(sim::default_end_hold(model.model(), config.profile));
+    std::cout << to_json(results, cpu, hold).dump(2) << "\n";
   } else {
     double total = 0.0;
     for (double c : cpu) total += c;
@@ -177,9 +183,10 @@ void add_sim_commands(CLI::App& app, Result& result) {
                     "probability a feature reads inverted in a frame (default: the profile's)")
           ->check(CLI::Range(0.0, 1.0))
           ->capture_default_str();
-  c->add_option("--end-hold", a->end_hold,
-                "s the last DMP of an action keeps playing before it succeeds (0 = none)")
-      ->capture_default_str();
+  a->end_hold_option = c->add_option(
+      "--end-hold", a->end_hold,
+      "s the last DMP of an action keeps playing before it succeeds (0 = none; default: "
+      "max(0.1, the model's largest debounce + the profile's largest latency + one frame))");
   c->add_flag("--json", a->json, "print the results as JSON");
   c->add_option("--trace", a->trace, "CSV of every control cycle of the first trial");
   c->callback([a, &result] { result.exit_code = run_sim(*a); });

@@ -225,6 +225,18 @@ void apply_profile(TrialConfig& config, plant::Profile profile) {
   config.ball_jitter = spec.ball_jitter;
 }
 
+double default_end_hold(const rt::Model& model, plant::Profile profile) {
+  std::uint32_t debounce_us = 0;
+  if (model.debounce_us != nullptr) {
+    for (std::uint16_t i = 0; i < model.feature_count; ++i)
+      debounce_us = std::max(debounce_us, model.debounce_us[i]);
+  }
+  // The camera of the profile: its frame period does not depend on the seed.
+  const double frame = plant::profile_sensors(profile, 0).frame_period;
+  const double latency = plant::profile_spec(profile).latency_max_frames * frame;
+  return std::max(0.1, debounce_us * 1e-6 + latency + frame);
+}
+
 rt::InitResult HostController::init(const rt::Model& model, const rt::Config& config) {
   nodes.assign(model.node_count, rt::NodeState{});
   rt::Capacity cap = rt::required_capacity(model);
@@ -304,10 +316,11 @@ TrialScene::TrialScene(const rt::Model& model, const ModelNames& names, const Tr
   impl_ = std::make_unique<SceneImpl>(names, c, std::move(map));
   SceneImpl& s = *impl_;
   s.rc.watchdog_us = s.clock.watchdog();
-  if (!(c.end_hold >= 0.0 && c.end_hold * 1e6 <= double(rt::kMaxEndHoldUs))) {
-    throw SimError("end hold " + std::to_string(c.end_hold) + " s out of range [0, 10]");
+  const double hold = c.end_hold ? *c.end_hold : default_end_hold(model, c.profile);
+  if (!(hold >= 0.0 && hold * 1e6 <= double(rt::kMaxEndHoldUs))) {
+    throw SimError("end hold " + std::to_string(hold) + " s out of range [0, 10]");
   }
-  s.rc.end_hold_us = static_cast<std::uint32_t>(micros(c.end_hold));
+  s.rc.end_hold_us = static_cast<std::uint32_t>(micros(hold));
   for (const ScheduledDisturbance& d : c.disturbances) s.p.schedule(d.kind, d.at);
   s.r.seed = c.seed;
   s.dropped.update(s.p);

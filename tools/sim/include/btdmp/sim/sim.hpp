@@ -88,11 +88,9 @@ struct TrialConfig {
   plant::Profile profile = plant::Profile::Ideal;
   // s: the controller's end hold (rt::Config::end_hold_us): the last DMP of a chain keeps
   // playing this long before the action succeeds, so that a state change the camera reports
-  // after the DMP's end still switches the branch. The demo's segment ended at the frame the
-  // change was seen; here the change can come a frame later (measured: 33 ms in 5 of 25 seeds),
-  // seen one frame period (33.3 ms at 30 Hz) plus the feature latency (0 frames in the plant's
-  // default) after it happens. 3 frames = that frame + 2 of margin. 0 = no hold; at most 10 s.
-  double end_hold = 0.1;
+  // after the DMP's end still switches the branch. Unset (the default): default_end_hold of the
+  // model and the profile. Set: exactly this, 0 = no hold; at most 10 s.
+  std::optional<double> end_hold;
   std::function<void(const StepRecord&)> on_step;  // called every cycle when set
   // Called every cycle right after rt::step, with the controller's configuration and exactly what
   // it read and wrote: enough to replay the controller alone (bench/learned_cycle_driver).
@@ -104,6 +102,18 @@ plant::Scenario parse_trial_scenario(std::string_view name);
 
 // Sets the profile, and flip_prob and ball_jitter to the profile's (ideal: the defaults above).
 void apply_profile(TrialConfig& config, plant::Profile profile);
+
+// The end hold (s) a trial uses unless TrialConfig::end_hold is set: how long a state change
+// that happens as an action's last DMP ends can take to reach the tree, so that the action is
+// halted by it instead of succeeding on the old view and being started again from its own goal
+// (docs/sim.md, "End hold"):
+//   max(0.1 s, the model's largest debounce time + the profile's largest feature latency + one
+//       camera frame period)
+// A change waits up to one frame for the next capture, is delivered the latency later, and then
+// must persist for the debounce time. 0.1 s (three frames at 30 Hz) is the floor that the ideal
+// profile has always used. Ideal sensors, any model without debounce: 0.1 s; realistic sensors
+// (latency up to 2 frames) with a 66 ms debounce: 0.066 + 3 / 30 = 0.166 s.
+double default_end_hold(const rt::Model& model, plant::Profile profile);
 
 struct TrialResult {
   std::uint64_t seed = 0;
