@@ -91,6 +91,9 @@ if(BTDMP_BUILD_TOOLS)
   btdmp_add_sim_error_test("an unknown scenario" "unknown scenario 'O4'" x.json --scenario O4)
   btdmp_add_sim_error_test("a malformed disturbance" "bad --disturb 'OBS@soon'"
                            x.json --scenario O1 --disturb OBS@soon)
+  # An explicit --end-hold is checked (the default, from the model and profile, is not given).
+  btdmp_add_sim_error_test("an end hold above 10 s" "--end-hold must be between 0 and 10 s"
+                           x.json --scenario O1 --end-hold 11)
   include(${CMAKE_CURRENT_SOURCE_DIR}/sim/experiments.cmake)  # btdmp experiments: Tables 1, 2; bad input
 endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/canvm/canvm.cmake)  # SocketCAN tests in a QEMU-booted kernel (label can)
