@@ -22,11 +22,7 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/tools/armsim)
   set(btdmp_fw_armsim ON)
   set(models_dir ${CMAKE_CURRENT_BINARY_DIR}/models)
   set(model_files "")
-  set(fw_scenarios O1)
-  if(BTDMP_FULL_EMULATION)
-    list(APPEND fw_scenarios O2 O3)
-  endif()
-  foreach(op ${fw_scenarios})
+  foreach(op O1 O2 O3)
     string(TOLOWER ${op} name)
     add_custom_command(
       OUTPUT ${models_dir}/${op}.json
@@ -67,7 +63,8 @@ add_dependencies(btdmp_firmware_qemu btdmp_codegen)
 if(btdmp_fw_armsim)
   add_dependencies(btdmp_firmware_qemu btdmp_firmware_models)
   # btdmp_add_firmware_episode(<title> <image> <model> armsim args...): armsim's exit code (0 =
-  # the trial succeeded as it judges it) is the test's.
+  # the trial succeeded as it judges it) is the test's. All four run by default, serially (armsim waits for each setpoint with a wall-time timeout):
+  # about 2-3 minutes together (docs/porting.md).
   function(btdmp_add_firmware_episode title image model)
     add_test(NAME "cortex-m4: ${title}"
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/qemu-episode.sh ${BTDMP_QEMU_ARM}
@@ -75,20 +72,14 @@ if(btdmp_fw_armsim)
                      --model ${model} ${ARGN})
     set_tests_properties("cortex-m4: ${title}" PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
   endfunction()
-  set(fw_scenarios O1)
-  if(BTDMP_FULL_EMULATION)
-    list(APPEND fw_scenarios O2 O3)
-  endif()
-  foreach(op ${fw_scenarios})
+  foreach(op O1 O2 O3)
     string(TOLOWER ${op} name)
     btdmp_add_firmware_episode("${op} on the M4F in QEMU against btdmp armsim over SLCAN"
                                firmware_${name} ${models_dir}/${op}.json --scenario ${op})
   endforeach()
-  if(BTDMP_FULL_EMULATION)
-    btdmp_add_firmware_episode("combined model, O1 + OBS -> O3 (Table 2) on the M4F in QEMU"
-                               firmware_combined ${models_dir}/combined.json --scenario O1
-                               --disturb OBS@1.5)
-  endif()
+  btdmp_add_firmware_episode("combined model, O1 + OBS -> O3 (Table 2) on the M4F in QEMU"
+                             firmware_combined ${models_dir}/combined.json --scenario O1
+                             --disturb OBS@1.5)
 endif()
 
 set(btdmp_qemu_args -M mps2-an386 -nographic -monitor none -serial none -icount shift=0

@@ -8,12 +8,15 @@
 # cycles: armsim ends a trial on a status frame, whose phase depends on when the firmware's
 # first status reached it, i.e. on wall time). Fails when either trial fails or they differ more.
 # Paced by the SYNC frames armsim sends: one control cycle per SYNC, whatever the wall time.
+# Both trials run at the mps2 firmware's 500 Hz (kBoardCycleHz, src/board_mps2.cpp): armsim gets
+# --period-us 2000 ahead of the caller's arguments.
 # Prints the firmware's stack high-water mark after the trial (stack-high-water.py, through
 # QEMU's monitor).
 #   qemu-episode.sh QEMU FIRMWARE.elf BTDMP [armsim args: --scenario O1 --model m.json ...]
 set -euo pipefail
 qemu=$1 elf=$2 btdmp=$3
 shift 3
+set -- --period-us 2000 "$@"
 dir=$(mktemp -d)
 qemu_pid=""
 cleanup() {

@@ -18,8 +18,11 @@ std::uint32_t board_ticks();
 // Faults the node when no SYNC came for this long; 0 = not monitored (QEMU: its clock follows
 // the host's wall time, which must not pace or fault an emulated episode).
 extern const std::uint32_t kBoardSyncTimeoutUs;
-// The bus the board's CAN port carries: bxCAN is classic CAN 2.0 (500 Hz cycle, docs/can.md);
-// SLCAN carries CAN FD frames (1 kHz).
+// The bus the board's CAN port carries: bxCAN is classic CAN 2.0 (docs/can.md); SLCAN carries
+// CAN FD frames.
 extern const rt::can::Bus kBoardBus;
+// The control rate (SYNCs per second; the controller's period is its inverse). bxCAN: 500 Hz,
+// the fastest classic rate under the 50 % load limit (rt::can::kClassicConfig).
+extern const std::uint32_t kBoardCycleHz;
 
 }  // namespace btdmp::fw

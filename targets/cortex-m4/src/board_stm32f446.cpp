@@ -22,6 +22,7 @@ bool wait(std::uintptr_t a, std::uint32_t mask, std::uint32_t want) {
 }  // namespace
 
 const rt::can::Bus kBoardBus = rt::can::Bus::Classic;
+const std::uint32_t kBoardCycleHz = rt::can::kClassicConfig.cycle_hz;
 const std::uint32_t kBoardSyncTimeoutUs = 50'000;
 
 void board_init() {

@@ -82,10 +82,8 @@ int main() {
   config.link.bus = fw::kBoardBus;
   if (!fw::port_init(config.link)) halt();
   rt::Config rt_config;
-  // The control period is the bus cycle (can::kFdConfig / kClassicConfig).
-  rt_config.period_us =
-      1'000'000u /
-      (config.link.bus == can::Bus::Fd ? can::kFdConfig.cycle_hz : can::kClassicConfig.cycle_hz);
+  // The control period is the board's SYNC period (fw::kBoardCycleHz).
+  rt_config.period_us = 1'000'000u / fw::kBoardCycleHz;
   rt_config.watchdog_us = BTDMP_FW_WATCHDOG_US;
   rt_config.end_hold_us = BTDMP_FW_END_HOLD_US;
   const rt::Storage storage{nodes, fw_capacity.nodes, &trace.log};
