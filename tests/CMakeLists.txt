@@ -94,4 +94,5 @@ if(BTDMP_BUILD_TOOLS)
   include(${CMAKE_CURRENT_SOURCE_DIR}/sim/experiments.cmake)  # btdmp experiments: Tables 1, 2; bad input
 endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/canvm/canvm.cmake)  # SocketCAN tests in a QEMU-booted kernel (label can)
-btdmp_add_test_suite(cortex_m4_tests cortex-m4 btdmp::runtime_f32 PREFIX "cortex-m4")  # bxCAN vs a simulated register block
+btdmp_add_test_suite(cortex_m4_tests cortex-m4 btdmp::runtime_f32 btdmp_reference_model_f32
+                     PREFIX "cortex-m4")  # bxCAN vs a simulated register block; node status

@@ -286,7 +286,8 @@ constexpr Part kFeedbackFd[] = {Part::FeedbackFd};
 constexpr Part kFeedbackClassic[] = {Part::FeedbackPosition, Part::FeedbackOrientation};
 constexpr Part kFeaturesFd[] = {Part::FeaturesFd};
 constexpr Part kFeaturesClassic[] = {Part::FeaturesClassic};
-constexpr Part kStatus[] = {Part::StatusMain, Part::StatusCounters, Part::StatusModel};
+constexpr Part kStatus[] = {Part::StatusMain, Part::StatusCounters, Part::StatusModel,
+                            Part::StatusBus};
 
 CodecError fill_setpoint(const SetpointMsg& m, Part part, std::uint8_t* d) {
   switch (part) {
@@ -371,6 +372,13 @@ CodecError fill_status(const StatusMsg& m, Part part, std::uint8_t* d) {
     case Part::StatusModel:
       put_bits(d, 16, 48, m.model_hash & kHashMask);
       return CodecError::Ok;
+    case Part::StatusBus:
+      if (static_cast<std::uint8_t>(m.bus.state) > 3) return CodecError::OutOfRange;
+      put_bits(d, 12, 2, static_cast<std::uint8_t>(m.bus.state));
+      put_bits(d, 14, 1, m.bus.counters_valid ? 1 : 0);
+      put_bits(d, 16, 8, m.bus.tec);
+      put_bits(d, 24, 8, m.bus.rec);
+      return CodecError::Ok;
     default:
       return CodecError::WrongPart;
   }
@@ -396,7 +404,7 @@ CodecError encode_features(const Link& link, const FeaturesMsg& msg, TxState& tx
 }
 
 CodecError encode_status(const Link& link, const StatusMsg& msg, TxState& tx, FrameSet& out) {
-  return encode_parts(link, kStatus, 3, tx, out,
+  return encode_parts(link, kStatus, 4, tx, out,
                       [&](Part p, std::uint8_t* d) { return fill_status(msg, p, d); });
 }
 
@@ -490,7 +498,7 @@ CodecError decode_features(const Link& link, const Frame& frame, FeaturesMsg& ms
 
 CodecError decode_status(const Link& link, const Frame& frame, StatusMsg& msg) {
   const std::uint8_t* d = frame.data;
-  switch (which_part(link, frame, kStatus, 3)) {
+  switch (which_part(link, frame, kStatus, 4)) {
     case Part::StatusMain:
       msg.state = static_cast<RunState>(get_bits(d, 12, 4));
       msg.fault = static_cast<std::uint8_t>(get_bits(d, 16, 8));
@@ -506,6 +514,12 @@ CodecError decode_status(const Link& link, const Frame& frame, StatusMsg& msg) {
       return CodecError::Ok;
     case Part::StatusModel:
       msg.model_hash = get_bits(d, 16, 48);
+      return CodecError::Ok;
+    case Part::StatusBus:
+      msg.bus.state = static_cast<BusState>(get_bits(d, 12, 2));
+      msg.bus.counters_valid = get_bits(d, 14, 1) != 0;
+      msg.bus.tec = static_cast<std::uint8_t>(get_bits(d, 16, 8));
+      msg.bus.rec = static_cast<std::uint8_t>(get_bits(d, 24, 8));
       return CodecError::Ok;
     default:
       return CodecError::WrongPart;

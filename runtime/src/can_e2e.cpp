@@ -136,7 +136,8 @@ constexpr Part kControllerRxFd[] = {Part::FeedbackFd, Part::FeaturesFd};
 constexpr Part kControllerRxClassic[] = {Part::FeedbackPosition, Part::FeedbackOrientation,
                                          Part::FeaturesClassic};
 constexpr Part kArmRx[] = {Part::Sync,       Part::HeartbeatController, Part::EmcyController,
-                           Part::StatusMain, Part::StatusCounters,      Part::StatusModel};
+                           Part::StatusMain, Part::StatusCounters,      Part::StatusModel,
+                           Part::StatusBus};
 constexpr Part kArmRxFd[] = {Part::SetpointFd};
 constexpr Part kArmRxClassic[] = {Part::SetpointPosition, Part::SetpointOrientation,
                                   Part::SetpointVelocity, Part::SetpointAngularVelocity};

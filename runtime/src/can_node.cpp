@@ -86,6 +86,7 @@ void send_status(ControllerNode& n, Outbox& out) {
                           ? 255
                           : static_cast<std::uint8_t>(n.counters.deadline_misses);
   s.model_hash = n.core->model->hash & kHashMask;
+  s.bus = n.bus;
   FrameSet set{};
   if (encode_status(n.config.link, s, n.tx, set) == CodecError::Ok) push(out, set);
 }
@@ -340,10 +341,17 @@ void node_poll(ControllerNode& n, std::uint64_t now_us, Outbox& out) {
   }
 }
 
+void node_error_counters(ControllerNode& n, std::uint8_t tec, std::uint8_t rec) {
+  n.bus.counters_valid = true;
+  n.bus.tec = tec;
+  n.bus.rec = rec;
+}
+
 void node_event(ControllerNode& n, NodeEvent event, std::uint64_t, Outbox& out) {
   switch (event) {
     case NodeEvent::BusOff:
       ++n.counters.bus_off;
+      n.bus.state = BusState::BusOff;
       receiver_resync(n.rx);
       raise(n, NodeFault::BusOff, out);
       break;
@@ -353,8 +361,11 @@ void node_event(ControllerNode& n, NodeEvent event, std::uint64_t, Outbox& out) 
       break;
     case NodeEvent::ErrorPassive:
       ++n.counters.error_passive;
+      n.bus.state = BusState::ErrorPassive;
       break;
     case NodeEvent::ErrorActive:
+      n.bus.state = BusState::ErrorActive;
+      break;  // the fault stays latched until a ResetFault command
     case NodeEvent::LinkUp:
       break;  // the fault stays latched until a ResetFault command
     case NodeEvent::TxOverflow:

@@ -14,8 +14,8 @@ static_assert(classic_frame_bits(4) == 95);
 static_assert(classic_frame_bits(8) == 135);
 
 // The configuration loads, at compile time (figures derived by hand in the test cases below).
-static_assert(protocol_load_ppm(kClassicConfig) == 494'400);
-static_assert(protocol_load_ppm(kFdConfig) == 368'250);
+static_assert(protocol_load_ppm(kClassicConfig) == 495'350);
+static_assert(protocol_load_ppm(kFdConfig) == 377'750);
 
 TEST_CASE("Classic frame bits are 55 + 10 n for every length") {
   for (std::uint32_t n = 0; n <= 8; ++n) CHECK(classic_frame_bits(n) == 55 + 10 * n);
@@ -49,25 +49,26 @@ TEST_CASE("Frame times at 1 Mbit/s and 5 Mbit/s") {
 
 TEST_CASE("Protocol load on classic CAN at 500 Hz stays under 50 %") {
   // Per 2 ms cycle: SYNC 65 + feedback 2 x 135 + features (4 bytes) 95 + setpoint 4 x 135
-  // = 970 bits = 970 us -> 485000 ppm; status 3 x 135 us x 10 Hz = 4050; heartbeats
-  // 2 x 65 us x 10 Hz = 1300; EMCY x 2 + command 3 x 135 us x 10 Hz = 4050. Total 494400.
-  CHECK(protocol_load_ppm(kClassicConfig) == 494'400);
+  // = 970 bits = 970 us -> 485000 ppm; status 3 x 135 us + StatusBus (4 bytes) 95 us = 500 us
+  // x 10 Hz = 5000; heartbeats 2 x 65 us x 10 Hz = 1300; EMCY x 2 + command 3 x 135 us x 10 Hz
+  // = 4050. Total 495350.
+  CHECK(protocol_load_ppm(kClassicConfig) == 495'350);
   CHECK(protocol_load_ppm(kClassicConfig) <= kMaxLoadPpm);
-  // 500 Hz is the highest rate: (500000 - 9400) / 970 = 505.8 Hz, and 500 Hz (2 ms) is the
+  // 500 Hz is the highest rate: (500000 - 10350) / 970 = 504.8 Hz, and 500 Hz (2 ms) is the
   // fastest whole divisor of the 1 kHz control rate below it.
   BusConfig c = kClassicConfig;
-  c.cycle_hz = 505;
+  c.cycle_hz = 504;
   CHECK(protocol_load_ppm(c) <= kMaxLoadPpm);
-  c.cycle_hz = 506;
+  c.cycle_hz = 505;
   CHECK(protocol_load_ppm(c) > kMaxLoadPpm);
   c.cycle_hz = 1000;
-  CHECK(protocol_load_ppm(c) == 979'400);  // classic cannot carry 1 kHz
+  CHECK(protocol_load_ppm(c) == 980'350);  // classic cannot carry 1 kHz
 }
 
 TEST_CASE("Protocol load on CAN FD at 1 kHz stays under 50 %") {
   // Per 1 ms: SYNC (classic) 65 us; feedback 20 bytes 33 + 47.8; features 16 bytes 33 + 38.8;
   // setpoint 32 bytes 33 + 71.8 -> 322.4 us -> 322400 ppm; status (classic frames) 3 x 135 us
-  // x 100 Hz = 40500; heartbeats 1300; sporadic 4050. Total 368250.
-  CHECK(protocol_load_ppm(kFdConfig) == 368'250);
+  // + 95 us x 100 Hz = 50000; heartbeats 1300; sporadic 4050. Total 377750.
+  CHECK(protocol_load_ppm(kFdConfig) == 377'750);
   CHECK(protocol_load_ppm(kFdConfig) <= kMaxLoadPpm);
 }

@@ -94,8 +94,8 @@ std::map<std::string, Getter> bindings(Part part) {
   for (int i = 0; i < kFdFeatureValues; ++i)
     b["Value" + std::to_string(i)] = [i](const Decoded& d) { return d.ft.values[i]; };
   b["FeatureBits"] = [](const Decoded& d) { return d.ft.bits; };
-  const bool status =
-      part == Part::StatusMain || part == Part::StatusCounters || part == Part::StatusModel;
+  const bool status = part == Part::StatusMain || part == Part::StatusCounters ||
+                      part == Part::StatusModel || part == Part::StatusBus;
   const bool emcy = part == Part::EmcyController || part == Part::EmcyArm;
   if (status) {
     b["State"] = [](const Decoded& d) { return static_cast<double>(d.st.state); };
@@ -104,6 +104,10 @@ std::map<std::string, Getter> bindings(Part part) {
       return static_cast<double>(d.st.model_hash & kHashMask);
     };
     b["Cycle"] = [](const Decoded& d) { return d.st.cycle; };
+    b["BusState"] = [](const Decoded& d) { return static_cast<double>(d.st.bus.state); };
+    b["CountersValid"] = [](const Decoded& d) { return d.st.bus.counters_valid ? 1 : 0; };
+    b["TEC"] = [](const Decoded& d) { return d.st.bus.tec; };
+    b["REC"] = [](const Decoded& d) { return d.st.bus.rec; };
   } else if (emcy) {
     b["Fault"] = [](const Decoded& d) { return d.emcy.fault; };
     b["Cycle"] = [](const Decoded& d) { return d.emcy.cycle; };
@@ -241,11 +245,18 @@ Sample random_sample(std::mt19937& rng, Bus bus) {
   s.ft.bits = static_cast<std::uint32_t>(rng()) >> (bus == Bus::Fd ? 0 : 12);
   if (bus == Bus::Fd)
     for (real& v : s.ft.values) v = static_cast<real>(32 * u(rng));
-  s.st = StatusMsg{static_cast<RunState>(rng() % 5),         static_cast<std::uint8_t>(rng() % 4),
-                   static_cast<std::uint8_t>(rng()),         static_cast<std::uint8_t>(rng()),
-                   static_cast<std::uint16_t>(rng() % 4095), kWireNone,
-                   static_cast<std::uint16_t>(rng() % 4095), static_cast<std::uint32_t>(rng()),
-                   static_cast<std::uint8_t>(rng()),         (std::uint64_t{rng()} << 32 | rng())};
+  s.st = StatusMsg{static_cast<RunState>(rng() % 5),
+                   static_cast<std::uint8_t>(rng() % 4),
+                   static_cast<std::uint8_t>(rng()),
+                   static_cast<std::uint8_t>(rng()),
+                   static_cast<std::uint16_t>(rng() % 4095),
+                   kWireNone,
+                   static_cast<std::uint16_t>(rng() % 4095),
+                   static_cast<std::uint32_t>(rng()),
+                   static_cast<std::uint8_t>(rng()),
+                   (std::uint64_t{rng()} << 32 | rng()),
+                   BusCounters{static_cast<BusState>(rng() % 4), rng() % 2 == 0,
+                               static_cast<std::uint8_t>(rng()), static_cast<std::uint8_t>(rng())}};
   s.cmd = CommandMsg{static_cast<CommandCode>(1 + rng() % 4), std::uint64_t{rng()} << 16 | rng()};
   s.emcy = EmcyMsg{static_cast<std::uint16_t>(rng()), static_cast<std::uint8_t>(rng()),
                    static_cast<std::uint8_t>(rng()), static_cast<std::uint32_t>(rng())};

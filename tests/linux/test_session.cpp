@@ -47,7 +47,7 @@ struct Fixture {
   }
 };
 
-// The last status message sent: each of its three frames decodes its own fields.
+// The last status message sent: each of its four frames decodes its own fields.
 can::StatusMsg last_status(const Fixture& f) {
   can::StatusMsg s{};
   for (const can::Frame& fr : f.port.sent) {
@@ -84,23 +84,23 @@ TEST_CASE("a full tx queue drops the frame, counts a TxOverflow and never retrie
   f.start();
   f.port.sent.clear();
   const int calls_before = f.port.send_calls;
-  // The first cycle after Start sends 4 frames (docs/can.md): the setpoint and the status
-  // message (3 frames, due on the first cycle). The kernel refuses all four.
+  // The first cycle after Start sends 5 frames (docs/can.md): the setpoint and the status
+  // message (4 frames, due on the first cycle). The kernel refuses all five.
   f.port.send_results = {sc::Status::NoBuffer, sc::Status::WouldBlock, sc::Status::NoBuffer,
-                         sc::Status::NoBuffer};
+                         sc::Status::NoBuffer, sc::Status::NoBuffer};
   f.now += 1000;
   f.port.queue_frame(f.arm.next_sync());
   f.session.drain(f.now);
-  CHECK(f.port.send_calls - calls_before == 4);  // each tried once, none retried
+  CHECK(f.port.send_calls - calls_before == 5);  // each tried once, none retried
   CHECK(f.port.sent.empty());
-  CHECK(f.session.stats().tx_dropped == 4);
-  CHECK(f.rig.node.counters.tx_overflow == 4);
+  CHECK(f.session.stats().tx_dropped == 5);
+  CHECK(f.rig.node.counters.tx_overflow == 5);
   CHECK(f.rig.node.state == can::RunState::Running);  // a lost frame is no fault
   // The next cycle goes out: one setpoint, no status (due every 10 cycles).
   f.now += 1000;
   f.port.queue_frame(f.arm.next_sync());
   f.session.drain(f.now);
-  CHECK(f.port.send_calls - calls_before == 5);
+  CHECK(f.port.send_calls - calls_before == 6);
   REQUIRE(f.port.sent.size() == 1);
   CHECK(f.port.sent[0].id == f.id(can::Part::SetpointFd));
 }
@@ -187,6 +187,47 @@ TEST_CASE("error frames: bus-off holds, error-passive is counted, kernel drops t
   CHECK(f.session.stats().error_frames == 2);
 }
 
+TEST_CASE("error frames: the state and CAN_ERR_CNT counters reach the status frame", "[linux]") {
+  Fixture f;
+  f.start();
+  f.port.sent.clear();
+  for (int k = 0; k < 10; ++k) f.sync_period();  // a periodic status before any error frame
+  can::StatusMsg s = last_status(f);
+  CHECK(s.bus.state == can::BusState::NotReported);
+  CHECK_FALSE(s.bus.counters_valid);
+  CHECK(s.bus.tec == 0);
+  CHECK(s.bus.rec == 0);
+
+  sc::ErrorInfo passive{};
+  passive.error_passive = true;
+  passive.has_counters = true;
+  passive.tx_errors = 136;  // TEC above 127: error passive (ISO 11898-1)
+  passive.rx_errors = 9;
+  f.port.queue_error(passive);
+  f.session.drain(f.now);
+  f.port.sent.clear();
+  for (int k = 0; k < 10; ++k) f.sync_period();
+  s = last_status(f);
+  CHECK(s.bus.state == can::BusState::ErrorPassive);
+  CHECK(s.bus.counters_valid);
+  CHECK(s.bus.tec == 136);
+  CHECK(s.bus.rec == 9);
+
+  // Bus-off sends a status at once; it carries the counters of the same error frame.
+  sc::ErrorInfo off{};
+  off.bus_off = true;
+  off.has_counters = true;
+  off.tx_errors = 255;
+  off.rx_errors = 12;
+  f.port.sent.clear();
+  f.port.queue_error(off);
+  f.session.drain(f.now + 500);
+  s = last_status(f);
+  CHECK(s.bus.state == can::BusState::BusOff);
+  CHECK(s.bus.tec == 255);
+  CHECK(s.bus.rec == 12);
+}
+
 TEST_CASE("a flood is read at most 256 frames per drain", "[linux]") {
   Fixture f;
   can::Frame junk{};
@@ -214,7 +255,7 @@ TEST_CASE("shutdown: hold until at rest, then the last status frame", "[linux]")
   CHECK(cycles < 500);  // came to rest on its own, before the 0.5 s limit
   f.port.sent.clear();
   f.session.finish(f.now);
-  REQUIRE(f.port.sent.size() == 3);  // the status message: main, counters, model
+  REQUIRE(f.port.sent.size() == 4);  // the status message: main, counters, model, bus
   CHECK(last_status(f).state == can::RunState::Hold);
 }
 

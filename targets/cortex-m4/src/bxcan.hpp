@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "btdmp/rt/can.hpp"
+#include "can_port.hpp"
 
 namespace btdmp::fw::bxcan {
 
@@ -195,6 +196,20 @@ Status status(Io& io) {
   const std::uint32_t esr = io.read(ESR);
   return Status{static_cast<std::uint8_t>(esr >> 16), static_cast<std::uint8_t>(esr >> 24),
                 (esr & kEsrEpvf) != 0, (esr & kEsrBoff) != 0};
+}
+
+// The port's status (can_port.hpp): ESR's counters and state, and the FIFO overruns counted.
+template <class Io>
+PortStatus port_status(Io& io, const Counters& counters) {
+  const Status s = status(io);
+  PortStatus p;
+  p.has_error_counters = true;
+  p.tec = s.tec;
+  p.rec = s.rec;
+  p.error_passive = s.error_passive;
+  p.bus_off = s.bus_off;
+  p.rx_overruns = counters.fifo_overruns;
+  return p;
 }
 
 }  // namespace btdmp::fw::bxcan

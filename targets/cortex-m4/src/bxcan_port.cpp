@@ -35,14 +35,7 @@ bool port_receive(rt::can::Frame& frame) {
 void port_wait() {}
 
 PortStatus port_status() {
-  const bxcan::Status s = bxcan::status(can1);
-  PortStatus p;
-  p.tec = s.tec;
-  p.rec = s.rec;
-  p.error_passive = s.error_passive;
-  p.bus_off = s.bus_off;
-  p.rx_overruns = counters.fifo_overruns;
-  return p;
+  return bxcan::port_status(can1, counters);
 }
 
 }  // namespace btdmp::fw

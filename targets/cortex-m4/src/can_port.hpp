@@ -11,8 +11,9 @@
 namespace btdmp::fw {
 
 struct PortStatus {
-  std::uint8_t tec = 0;  // transmit error counter (bxCAN ESR.TEC; 0 on SLCAN)
-  std::uint8_t rec = 0;  // receive error counter (ESR.REC)
+  bool has_error_counters = false;  // the port has a CAN controller's counters (bxCAN; not SLCAN)
+  std::uint8_t tec = 0;             // transmit error counter (bxCAN ESR.TEC; 0 on SLCAN)
+  std::uint8_t rec = 0;             // receive error counter (ESR.REC)
   bool error_passive = false;
   bool bus_off = false;
   std::uint32_t rx_overruns = 0;  // frames lost on receive (FIFO overrun, UART overrun, bad line)

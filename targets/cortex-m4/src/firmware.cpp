@@ -7,6 +7,7 @@
 #include "btdmp/rt/controller.hpp"
 #include "can_port.hpp"
 #include "fw_model.hpp"
+#include "port_status.hpp"
 #include "startup.hpp"
 
 using namespace btdmp;
@@ -31,20 +32,18 @@ void flush(std::uint64_t now_us) {
   outbox.count = 0;
 }
 
+#ifdef BTDMP_FW_PACING_SYSTICK
 void event(can::NodeEvent e, std::uint64_t now_us) {
   can::node_event(node, e, now_us, outbox);
   flush(now_us);
 }
+#endif
 
-// Driver status changes become node events: bus-off holds the arm, error-passive is counted.
+// The driver's counters go to the status frame, its state changes become node events
+// (port_status.hpp).
 void check_port(std::uint64_t now_us) {
-  const fw::PortStatus s = fw::port_status();
-  if (s.bus_off && !last_status.bus_off) event(can::NodeEvent::BusOff, now_us);
-  if (s.error_passive && !last_status.error_passive) event(can::NodeEvent::ErrorPassive, now_us);
-  if ((!s.error_passive && last_status.error_passive) || (!s.bus_off && last_status.bus_off))
-    event(can::NodeEvent::ErrorActive, now_us);
-  if (s.rx_overruns != last_status.rx_overruns) event(can::NodeEvent::RxOverflow, now_us);
-  last_status = s;
+  fw::report_port_status(node, fw::port_status(), last_status, now_us, outbox);
+  flush(now_us);
 }
 
 [[noreturn]] void halt() {

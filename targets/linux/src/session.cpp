@@ -117,6 +117,10 @@ void Session::drain(std::uint64_t now_us) {
     } else if (got.kind == socketcan::Received::Kind::Error) {
       ++stats_.error_frames;
       can::NodeEvent events[socketcan::kMaxErrorEvents];
+      // CAN_ERR_CNT: the counters go out with the next status (StatusBus), first, so that the
+      // status a bus-off sends at once carries them.
+      if (got.error.has_counters)
+        can::node_error_counters(node_, got.error.tx_errors, got.error.rx_errors);
       const std::size_t count = socketcan::to_events(got.error, events);
       for (std::size_t i = 0; i < count; ++i) event(events[i], now_us);
     }

@@ -68,6 +68,7 @@ enum class Part : std::uint8_t {
   StatusMain,  // controller -> all, on both buses (classic frames)
   StatusCounters,
   StatusModel,
+  StatusBus,  // the CAN controller's error state and counters, with the status
   Count_,
 };
 inline constexpr std::size_t kPartCount = static_cast<std::size_t>(Part::Count_);
@@ -128,6 +129,7 @@ inline constexpr PartBase kPartBases[kPartCount] = {
     {0x440, true, false, 8, false, Profile::Crc8, "StatusMain"},
     {0x480, true, false, 8, false, Profile::Crc8, "StatusCounters"},
     {0x4C0, true, false, 8, false, Profile::Crc8, "StatusModel"},
+    {0x500, true, false, 4, false, Profile::Crc8, "StatusBus"},
 };
 
 static_assert(kPartBases[kPartCount - 1].name != nullptr, "kPartBases lacks an entry per Part");
@@ -177,6 +179,23 @@ inline constexpr std::uint16_t kWireNone = 0xFFFF;     // no active node / actio
 inline constexpr std::uint16_t kWireIndexMax = 0xFFE;  // 12-bit fields; 0xFFF encodes kWireNone
 inline constexpr std::uint64_t kHashMask = 0xFFFF'FFFF'FFFFull;  // the wire carries 48 hash bits
 
+// The controller's CAN error state (ISO 11898-1 fault confinement) and its error counters, as
+// its driver reports them: bxCAN ESR on the STM32, SocketCAN error frames (CAN_ERR_CNT) on
+// Linux. Where the driver reports no state (SLCAN over a UART, a loopback) the state is
+// NotReported; where it reports no counters, counters_valid is false and TEC and REC are 0.
+enum class BusState : std::uint8_t {
+  ErrorActive = 0,
+  ErrorPassive = 1,
+  BusOff = 2,
+  NotReported = 3
+};
+struct BusCounters {
+  BusState state = BusState::NotReported;
+  bool counters_valid = false;
+  std::uint8_t tec = 0;  // transmit error counter, saturating at 255 (bus-off is TEC > 255)
+  std::uint8_t rec = 0;  // receive error counter, saturating at 255
+};
+
 struct StatusMsg {
   RunState state;
   std::uint8_t root_status;   // rt::Status of the last tick (0..3)
@@ -188,6 +207,7 @@ struct StatusMsg {
   std::uint32_t cycle;
   std::uint8_t deadline_misses;  // saturating at 255
   std::uint64_t model_hash;      // low 48 bits of Model::hash
+  BusCounters bus;               // StatusBus
 };
 
 enum class CommandCode : std::uint8_t { Start = 1, Stop = 2, EStop = 3, ResetFault = 4 };
@@ -280,7 +300,8 @@ constexpr std::uint32_t features_parts(const Link& link) {
   return part_bit(link.bus == Bus::Fd ? Part::FeaturesFd : Part::FeaturesClassic);
 }
 constexpr std::uint32_t status_parts(const Link&) {
-  return part_bit(Part::StatusMain) | part_bit(Part::StatusCounters) | part_bit(Part::StatusModel);
+  return part_bit(Part::StatusMain) | part_bit(Part::StatusCounters) | part_bit(Part::StatusModel) |
+         part_bit(Part::StatusBus);
 }
 
 // Collects the parts of one classic message (setpoint, feedback, status): complete when every

@@ -66,13 +66,13 @@ enum class NodeEvent : std::uint8_t {
   DeadlineMiss,  // free-running: a period was missed; counted, saturating in the status
 };
 
-// The frames one call produces. The most any call makes is 8: a classic setpoint (4 frames), an
-// EMCY and a status (3); a command that raises a fault makes an EMCY and two statuses (7); a poll
-// makes a boot-up and a heartbeat, then an EMCY and a status (6). A target sends them, then
+// The frames one call produces. The most any call makes is 9: a classic setpoint (4 frames), an
+// EMCY and a status (4); a command that raises a fault makes an EMCY and two statuses (9); a poll
+// makes a boot-up and a heartbeat, then an EMCY and a status (7). A target sends them, then
 // resets `count`. `dropped` counts frames that found it full (none, unless a target calls twice
 // without sending: tests/can/test_can_node.cpp checks every call).
 struct Outbox {
-  static constexpr std::uint8_t kCapacity = 8;
+  static constexpr std::uint8_t kCapacity = 9;
   Frame frames[kCapacity];
   std::uint8_t count = 0;
   std::uint8_t dropped = 0;
@@ -115,6 +115,9 @@ struct ControllerNode {
   std::uint8_t reported_fault = 0;  // fault code of the last EMCY sent (0 = none/cleared)
   std::uint16_t status_countdown = 0;
   Outputs last{};  // the last cycle's outputs (what the status frame reports)
+  // The CAN controller's error state (from BusOff / ErrorPassive / ErrorActive events) and
+  // counters (node_error_counters), reported in StatusBus.
+  BusCounters bus{};
   NodeCounters counters{};
 };
 
@@ -134,6 +137,9 @@ void node_cycle(ControllerNode& node, std::uint64_t now_us, Outbox& out);
 void node_poll(ControllerNode& node, std::uint64_t now_us, Outbox& out);
 void node_event(ControllerNode& node, NodeEvent event, std::uint64_t now_us, Outbox& out);
 void node_shutdown(ControllerNode& node, Outbox& out);
+// The driver's transmit and receive error counters (bxCAN ESR.TEC/REC, SocketCAN CAN_ERR_CNT),
+// for the next status; a target whose driver has none never calls it (counters_valid false).
+void node_error_counters(ControllerNode& node, std::uint8_t tec, std::uint8_t rec);
 
 // True when the last command is at rest (zero velocity): after node_shutdown() the target keeps
 // running cycles until this holds, so the arm is left holding, not moving.
