@@ -89,6 +89,7 @@ int main() {
   if (!rt::init(core, fw_model(), fw_capacity, rt_config, storage).ok()) halt();
   if (can::node_init(node, core, config) != can::NodeError::Ok) halt();
   std::uint32_t last_tick = fw::board_ticks();
+  [[maybe_unused]] const std::uint32_t ticks_per_cycle = 1000u / fw::kBoardCycleHz;
   for (;;) {
     const std::uint64_t now = fw::board_micros();
     can::Frame frame;
@@ -100,9 +101,11 @@ int main() {
     }
     check_port(now);
 #ifdef BTDMP_FW_PACING_SYSTICK
+    // One cycle per control period: kBoardCycleHz below SysTick's 1 kHz (500 Hz: every other
+    // tick) runs a cycle every ticks_per_cycle ticks; a whole period late is a deadline miss.
     const std::uint32_t tick = fw::board_ticks();
-    if (tick != last_tick) {
-      if (tick - last_tick > 1) event(can::NodeEvent::DeadlineMiss, now);
+    if (tick - last_tick >= ticks_per_cycle) {
+      if (tick - last_tick >= 2 * ticks_per_cycle) event(can::NodeEvent::DeadlineMiss, now);
       last_tick = tick;
       can::node_cycle(node, now, outbox);
       flush(now);
