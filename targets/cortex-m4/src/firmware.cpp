@@ -7,6 +7,7 @@
 #include "btdmp/rt/controller.hpp"
 #include "can_port.hpp"
 #include "fw_model.hpp"
+#include "port_status.hpp"
 #include "startup.hpp"
 
 using namespace btdmp;
@@ -31,20 +32,18 @@ void flush(std::uint64_t now_us) {
   outbox.count = 0;
 }
 
+#ifdef BTDMP_FW_PACING_SYSTICK
 void event(can::NodeEvent e, std::uint64_t now_us) {
   can::node_event(node, e, now_us, outbox);
   flush(now_us);
 }
+#endif
 
-// Driver status changes become node events: bus-off holds the arm, error-passive is counted.
+// The driver's counters go to the status frame, its state changes become node events
+// (port_status.hpp).
 void check_port(std::uint64_t now_us) {
-  const fw::PortStatus s = fw::port_status();
-  if (s.bus_off && !last_status.bus_off) event(can::NodeEvent::BusOff, now_us);
-  if (s.error_passive && !last_status.error_passive) event(can::NodeEvent::ErrorPassive, now_us);
-  if ((!s.error_passive && last_status.error_passive) || (!s.bus_off && last_status.bus_off))
-    event(can::NodeEvent::ErrorActive, now_us);
-  if (s.rx_overruns != last_status.rx_overruns) event(can::NodeEvent::RxOverflow, now_us);
-  last_status = s;
+  fw::report_port_status(node, fw::port_status(), last_status, now_us, outbox);
+  flush(now_us);
 }
 
 [[noreturn]] void halt() {
@@ -82,16 +81,15 @@ int main() {
   config.link.bus = fw::kBoardBus;
   if (!fw::port_init(config.link)) halt();
   rt::Config rt_config;
-  // The control period is the bus cycle (can::kFdConfig / kClassicConfig).
-  rt_config.period_us =
-      1'000'000u /
-      (config.link.bus == can::Bus::Fd ? can::kFdConfig.cycle_hz : can::kClassicConfig.cycle_hz);
+  // The control period is the board's SYNC period (fw::kBoardCycleHz).
+  rt_config.period_us = 1'000'000u / fw::kBoardCycleHz;
   rt_config.watchdog_us = BTDMP_FW_WATCHDOG_US;
   rt_config.end_hold_us = BTDMP_FW_END_HOLD_US;
   const rt::Storage storage{nodes, fw_capacity.nodes, &trace.log};
   if (!rt::init(core, fw_model(), fw_capacity, rt_config, storage).ok()) halt();
   if (can::node_init(node, core, config) != can::NodeError::Ok) halt();
   std::uint32_t last_tick = fw::board_ticks();
+  [[maybe_unused]] const std::uint32_t ticks_per_cycle = 1000u / fw::kBoardCycleHz;
   for (;;) {
     const std::uint64_t now = fw::board_micros();
     can::Frame frame;
@@ -103,9 +101,11 @@ int main() {
     }
     check_port(now);
 #ifdef BTDMP_FW_PACING_SYSTICK
+    // One cycle per control period: kBoardCycleHz below SysTick's 1 kHz (500 Hz: every other
+    // tick) runs a cycle every ticks_per_cycle ticks; a whole period late is a deadline miss.
     const std::uint32_t tick = fw::board_ticks();
-    if (tick != last_tick) {
-      if (tick - last_tick > 1) event(can::NodeEvent::DeadlineMiss, now);
+    if (tick - last_tick >= ticks_per_cycle) {
+      if (tick - last_tick >= 2 * ticks_per_cycle) event(can::NodeEvent::DeadlineMiss, now);
       last_tick = tick;
       can::node_cycle(node, now, outbox);
       flush(now);

@@ -2,6 +2,12 @@
 // (ARM DDI 0479, "UART"; QEMU hw/char/cmsdk-apb-uart.c). QEMU has no CAN controller on any
 // Cortex-M board; the host peer (btdmp armsim --slcan, or the ctest's peer) speaks SLCAN on the
 // socket QEMU wires to the UART.
+//
+// The main loop reads the UART itself, one character per wake-up. Draining it into a ring in
+// the RX interrupt instead was measured to make no difference in QEMU (docs/porting.md: the
+// cost is QEMU's main-loop round trip per character) and would cost RAM the 5 KiB budget does
+// not have; on a real CMSDK UART at a high baud rate a ring would be needed to ride out a
+// control cycle.
 #include "btdmp/rt/slcan.hpp"
 #include "can_port.hpp"
 
