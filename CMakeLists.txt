@@ -40,10 +40,6 @@ endif()
 option(BTDMP_BUILD_TOOLS "Build the learner, codegen, the plant and the btdmp CLI" ${btdmp_default_extras})
 option(BTDMP_BUILD_TESTS "Build the test suites (and register them with ctest)" ${btdmp_default_extras})
 option(BTDMP_BUILD_BENCH "Build the benchmarks (Google Benchmark)" ${btdmp_default_extras})
-# The emulated episodes (CAN VM, Cortex-M4F in QEMU) take about a minute each under TCG: by
-# default ctest runs one of each kind (O1 on CAN FD and classic, the blackout and loss faults, O1
-# on the M4F); ON adds the rest (O2, O3, the combined model, every fault; docs/can.md).
-option(BTDMP_FULL_EMULATION "Register every emulated episode and fault test" OFF)
 option(BTDMP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 # Kept for scripts that still pass it: the runtime, its tests and benchmarks only.
 option(BTDMP_RUNTIME_ONLY "Same as -DBTDMP_BUILD_TOOLS=OFF" OFF)

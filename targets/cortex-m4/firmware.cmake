@@ -33,8 +33,9 @@ set_target_properties(run_reference PROPERTIES EXCLUDE_FROM_ALL ON)
 
 set(fw_dir ${CMAKE_CURRENT_LIST_DIR})
 set(fw_check ${fw_dir}/check-firmware.sh)
-# fw_period_us: the board's control period (its bus: classic CAN at 500 Hz on bxCAN, CAN FD at
-# 1 kHz over SLCAN), which the generated DMP start constants are for (docs/codegen.md).
+# fw_period_us: the board's control period, 1e6 / kBoardCycleHz of src/board_*.cpp (500 Hz on
+# both: classic CAN's rate on bxCAN, and QEMU's SLCAN link, docs/porting.md), which the generated
+# DMP start constants are for (docs/codegen.md): change the two together.
 if(BTDMP_FIRMWARE_BOARD STREQUAL "stm32f446re")
   set(fw_ld ${fw_dir}/boards/stm32f446re.ld)
   set(fw_board_sources src/board_stm32f446.cpp src/bxcan_port.cpp src/systick.cpp)
@@ -42,7 +43,7 @@ if(BTDMP_FIRMWARE_BOARD STREQUAL "stm32f446re")
 else()
   set(fw_ld ${fw_dir}/boards/mps2-an386.ld)
   set(fw_board_sources src/board_mps2.cpp src/slcan_port.cpp src/systick.cpp)
-  set(fw_period_us 1000)
+  set(fw_period_us 2000)
 endif()
 
 # Startup and the cycle marks: every ELF's base.

@@ -1,8 +1,7 @@
 # SocketCAN tests on a real Linux kernel: each test boots a Debian kernel under QEMU (TCG) with
 # tools/canvm/run and runs one script of this folder inside it (docs/can.md, "Testing on a real
 # kernel"). Label `can`. Each VM is one vCPU thread and there is no lock between the tests:
-# `ctest -j2` runs two VMs at once, one per core. Every test runs by default
-# (BTDMP_FULL_EMULATION leaves none of these out: the whole label fits the 5-minute budget).
+# `ctest -j2` runs two VMs at once, one per core. Every test runs by default.
 #
 # Missing QEMU or kernel is a failing test, not a skip: a CI job that shows green without having
 # booted a single VM would hide that the CAN path is untested. Configure with
