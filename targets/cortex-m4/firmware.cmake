@@ -3,7 +3,10 @@ set(BTDMP_FIRMWARE_BOARD "mps2-an386" CACHE STRING "Board: stm32f446re (bxCAN) o
 set_property(CACHE BTDMP_FIRMWARE_BOARD PROPERTY STRINGS stm32f446re mps2-an386)
 set(BTDMP_FIRMWARE_MODEL "${PROJECT_SOURCE_DIR}/tests/codegen/data/base_model.json" CACHE FILEPATH
     "model.json whose generated tables firmware.elf runs")
-set(BTDMP_FIRMWARE_TRACE 16 CACHE STRING "Trace ring-buffer events on the target (8 bytes each)")
+# The trace is for a debugger to read (nothing sends it over the bus): none by default. A tick of
+# the learned scoop tree pushes 2-18 events, up to 27 at a switch, so 16 events hold about one
+# tick, and each costs RAM (8 B) and its push in the cycle (docs/porting.md has the cost).
+set(BTDMP_FIRMWARE_TRACE 0 CACHE STRING "Trace ring-buffer events on the target (8 bytes each)")
 set(BTDMP_FIRMWARE_REPLAY "" CACHE FILEPATH
     "Optional: recorded inputs as C++ (tools/size-report makes it) for selftest_replay.elf")
 # The controller's watchdog and end hold: btdmp sim's defaults for the ideal sensor profile (a

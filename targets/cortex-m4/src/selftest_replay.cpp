@@ -12,6 +12,7 @@
 #include "replay.hpp"
 #include "semihost.hpp"
 #include "startup.hpp"
+#include "trace_storage.hpp"
 
 using namespace btdmp;
 namespace sh = btdmp::fw::semihost;
@@ -20,7 +21,6 @@ namespace {
 
 constinit rt::ControllerCore core{};
 constinit rt::NodeState nodes[fw_capacity.nodes > 0 ? fw_capacity.nodes : 1]{};
-constinit rt::Trace<fw_capacity.trace> trace{};
 
 rt::Config config_of(const fw::ReplayConfig& r) {
   rt::Config c;
@@ -42,7 +42,7 @@ rt::Config config_of(const fw::ReplayConfig& r) {
 
 // Replays one episode; returns the largest command difference in nanometres, or -1 on a fault.
 std::int32_t replay(const fw::ReplayEpisode& episode) {
-  const rt::Storage storage{nodes, fw_capacity.nodes, &trace.log};
+  const rt::Storage storage{nodes, fw_capacity.nodes, fw::trace_log<fw_capacity.trace>()};
   if (!rt::init(core, fw_model(), fw_capacity, config_of(fw::kReplayConfig), storage).ok())
     return -1;
   rt::real worst = 0;
