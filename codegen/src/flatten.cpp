@@ -304,22 +304,24 @@ std::uint64_t model_hash(const Tables& t) {
   return fnv1a64(c.bytes().data(), c.bytes().size());
 }
 
-RuntimeTables::RuntimeTables(const Tables& t)
+RuntimeTables::RuntimeTables(const Tables& t, bool round_to_float)
     : nodes_(t.nodes),
       actions_(t.actions),
       action_dmps_(t.action_dmps),
       debounce_us_(t.debounce_us),
       capacity_(t.capacity) {
+  const auto scalar = [round_to_float](double v) {
+    return static_cast<rt::real>(round_to_float ? static_cast<double>(static_cast<float>(v)) : v);
+  };
   for (const ConditionRow& c : t.conditions) {
-    conditions_.push_back(rt::ConditionSpec{c.feature, c.op, static_cast<rt::real>(c.threshold)});
+    conditions_.push_back(rt::ConditionSpec{c.feature, c.op, scalar(c.threshold)});
   }
   for (const DmpRow& d : t.dmps) {
-    dmps_.push_back(rt::DmpSpec{d.pos_dims, d.has_orientation, d.n_basis,
-                                static_cast<rt::real>(d.alpha), static_cast<rt::real>(d.k),
-                                static_cast<rt::real>(d.tau), d.goal_offset, d.basis_offset,
+    dmps_.push_back(rt::DmpSpec{d.pos_dims, d.has_orientation, d.n_basis, scalar(d.alpha),
+                                scalar(d.k), scalar(d.tau), d.goal_offset, d.basis_offset,
                                 d.weight_offset});
   }
-  for (const double v : t.params) params_.push_back(static_cast<rt::real>(v));
+  for (const double v : t.params) params_.push_back(scalar(v));
   const auto ptr = [](const auto& v) { return v.empty() ? nullptr : v.data(); };
   model_ = rt::Model{ptr(nodes_),
                      static_cast<std::uint16_t>(nodes_.size()),

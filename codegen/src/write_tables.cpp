@@ -281,35 +281,20 @@ void write_real_tables(std::ostringstream& o, const Tables& t, bool as_float) {
   o << "};\n";
 }
 
-// The runtime scalar of the variant: a float variant's numbers go through float first, so that
-// constants computed from them start from the values the target holds.
-rt::real variant_value(double v, bool as_float) {
-  return static_cast<rt::real>(as_float ? static_cast<double>(static_cast<float>(v)) : v);
-}
-
 // dmp_prepare()'s constants of every DMP at tau_scale 1 and the given period, computed by this
-// build's runtime from the tables as the variant rounds them. A float variant's are computed in
-// this build's rt::real and rounded: within a few ulp of what the target would compute.
+// build's runtime from the tables as the variant holds them (RuntimeTables rounds through float
+// for the float variant). A float variant's are computed in this build's rt::real and rounded:
+// within a few ulp of what the target would compute.
 std::vector<rt::DmpConstants> start_constants(const Tables& t, bool as_float,
                                               std::uint32_t period_us) {
-  std::vector<rt::real> params(t.params.size());
-  for (std::size_t i = 0; i < params.size(); ++i) params[i] = variant_value(t.params[i], as_float);
+  const RuntimeTables r(t, as_float);
+  const rt::Model& m = r.model();
   const rt::real dt = as_float ? static_cast<rt::real>(static_cast<float>(period_us) * 1e-6f)
                                : rt::period_seconds(period_us);
-  std::vector<rt::DmpConstants> out(t.dmps.size());
+  std::vector<rt::DmpConstants> out(m.dmp_count);
   rt::DmpDim scratch[rt::kMaxPosDims + 3];
-  for (std::size_t i = 0; i < t.dmps.size(); ++i) {
-    const DmpRow& d = t.dmps[i];
-    const rt::DmpSpec spec{d.pos_dims,
-                           d.has_orientation,
-                           d.n_basis,
-                           variant_value(d.alpha, as_float),
-                           variant_value(d.k, as_float),
-                           variant_value(d.tau, as_float),
-                           d.goal_offset,
-                           d.basis_offset,
-                           d.weight_offset};
-    if (rt::dmp_prepare(out[i], spec, params.data(), 1, dt, scratch, rt::kMaxPosDims + 3) !=
+  for (std::uint16_t i = 0; i < m.dmp_count; ++i) {
+    if (rt::dmp_prepare(out[i], m.dmps[i], m.params, 1, dt, scratch, rt::kMaxPosDims + 3) !=
         rt::DmpError::Ok) {
       throw GenError("DMP " + t.dmp_ids[i] + ": its start constants cannot be computed");
     }

@@ -26,7 +26,7 @@ bool settle(FeatureFilter& f, std::uint16_t i, bool differs, std::uint32_t limit
             std::uint32_t period_us) {
   if (differs != f.differs[i]) {
     f.differs[i] = differs;
-    f.run_us[i] = 0;  // the first sample of the new relation counts 0
+    f.run_us[i] = 0;  // the relation just changed: its first sample counts 0
   } else if (f.run_us[i] < limit) {
     f.run_us[i] = limit - f.run_us[i] <= period_us ? limit : f.run_us[i] + period_us;
   }

@@ -92,6 +92,22 @@ real start_constants(DmpState& st, DmpDim* dims, const DmpSpec& spec, const real
   return detail::accumulate(st, st.s);
 }
 
+// The start's transition and basis window, the fields DmpState and DmpConstants share by name:
+// dmp_prepare() stores them, a prepared start copies them back.
+template <class To, class From>
+void copy_start_fields(To& to, const From& from) {
+  for (int i = 0; i < 4; ++i) to.phi[i] = from.phi[i];
+  for (int i = 0; i < 2; ++i) {
+    to.gamma0[i] = from.gamma0[i];
+    to.gamma1[i] = from.gamma1[i];
+  }
+  to.s_decay = from.s_decay;
+  to.phase_rate = from.phase_rate;
+  to.full_scan = from.full_scan;
+  to.basis_lo = from.basis_lo;
+  to.basis_hi = from.basis_hi;
+}
+
 bool prepared_for(const DmpConstants* p, const DmpSpec& spec, real tau_scale, real dt) {
   return p != nullptr && p->spec == &spec && p->tau_scale == tau_scale && p->dt == dt;
 }
@@ -113,16 +129,7 @@ real copy_constants(DmpState& st, DmpDim* dims, const DmpSpec& spec, const real*
   st.widths = st.centres + spec.n_basis;
   st.weights = params + spec.weight_offset;
   st.s = kOne;
-  for (int i = 0; i < 4; ++i) st.phi[i] = p.phi[i];
-  for (int i = 0; i < 2; ++i) {
-    st.gamma0[i] = p.gamma0[i];
-    st.gamma1[i] = p.gamma1[i];
-  }
-  st.s_decay = p.s_decay;
-  st.phase_rate = p.phase_rate;
-  st.full_scan = p.full_scan;
-  st.basis_lo = p.basis_lo;
-  st.basis_hi = p.basis_hi;
+  copy_start_fields(st, p);
   for (std::uint8_t i = 0; i < st.dim_count; ++i) dims[i].acc = p.acc[i];
   st.prepared = &p;
   return p.inv_sum;
@@ -147,16 +154,7 @@ DmpError dmp_prepare(DmpConstants& out, const DmpSpec& spec, const real* params,
   out.tau = st.tau;
   out.inv_tau = st.inv_tau;
   out.d = st.d;
-  for (int i = 0; i < 4; ++i) out.phi[i] = st.phi[i];
-  for (int i = 0; i < 2; ++i) {
-    out.gamma0[i] = st.gamma0[i];
-    out.gamma1[i] = st.gamma1[i];
-  }
-  out.s_decay = st.s_decay;
-  out.phase_rate = st.phase_rate;
-  out.full_scan = st.full_scan;
-  out.basis_lo = st.basis_lo;
-  out.basis_hi = st.basis_hi;
+  copy_start_fields(out, st);
   out.inv_sum = inv_sum;
   for (std::uint8_t i = 0; i < st.dim_count; ++i) out.acc[i] = scratch[i].acc;
   // The first step's window and sums, as dmp_step computes them.

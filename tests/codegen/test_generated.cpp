@@ -1,6 +1,7 @@
 // The generated C++ tables: compiled into this test by btdmp_add_model (eq_model.hpp/.cpp, from the
 // model learned in the build), they must equal the flattened model bit for bit, validate, carry
 // the exact capacity and hash, and be written deterministically.
+#include <array>
 #include <bit>
 #include <filesystem>
 #include <type_traits>
@@ -106,16 +107,18 @@ TEST_CASE("generated: the compiled tables are the flattened model, bit for bit")
 
 namespace {
 
+// The real-valued fields of a DmpConstants, in declaration order.
+std::array<rt::real, 17> scalars(const rt::DmpConstants& k) {
+  return {k.tau_scale, k.dt,      k.tau,        k.inv_tau,   k.d,         k.phi[0],
+          k.phi[1],    k.phi[2],  k.phi[3],     k.gamma0[0], k.gamma0[1], k.gamma1[0],
+          k.gamma1[1], k.s_decay, k.phase_rate, k.inv_sum,   k.inv_sum1};
+}
+
 bool same_constants(const rt::DmpConstants& a, const rt::DmpConstants& b, std::uint8_t dims) {
-  const rt::real x[] = {a.tau_scale, a.dt,      a.tau,        a.inv_tau,   a.d,         a.phi[0],
-                        a.phi[1],    a.phi[2],  a.phi[3],     a.gamma0[0], a.gamma0[1], a.gamma1[0],
-                        a.gamma1[1], a.s_decay, a.phase_rate, a.inv_sum,   a.inv_sum1};
-  const rt::real y[] = {b.tau_scale, b.dt,      b.tau,        b.inv_tau,   b.d,         b.phi[0],
-                        b.phi[1],    b.phi[2],  b.phi[3],     b.gamma0[0], b.gamma0[1], b.gamma1[0],
-                        b.gamma1[1], b.s_decay, b.phase_rate, b.inv_sum,   b.inv_sum1};
   bool same = a.spec == b.spec && a.full_scan == b.full_scan && a.basis_lo == b.basis_lo &&
               a.basis_hi == b.basis_hi && a.basis_lo1 == b.basis_lo1 && a.basis_hi1 == b.basis_hi1;
-  for (std::size_t i = 0; i < sizeof x / sizeof x[0]; ++i) same = same && same_bits(x[i], y[i]);
+  const std::array<rt::real, 17> x = scalars(a), y = scalars(b);
+  for (std::size_t i = 0; i < x.size(); ++i) same = same && same_bits(x[i], y[i]);
   for (std::uint8_t i = 0; i < dims; ++i) {
     same = same && same_bits(a.acc[i], b.acc[i]) && same_bits(a.acc1[i], b.acc1[i]);
   }

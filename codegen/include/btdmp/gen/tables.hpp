@@ -105,7 +105,9 @@ std::uint64_t fnv1a64(const void* data, std::size_t size,
 // points into the object's own vectors.
 class RuntimeTables {
  public:
-  explicit RuntimeTables(const Tables& tables);
+  // round_to_float: every number goes through float first (as the float variant of the generated
+  // tables holds it), then to rt::real.
+  explicit RuntimeTables(const Tables& tables, bool round_to_float = false);
   RuntimeTables(const RuntimeTables&) = delete;
   RuntimeTables& operator=(const RuntimeTables&) = delete;
   const rt::Model& model() const { return model_; }
