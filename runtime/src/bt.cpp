@@ -26,10 +26,10 @@ class Executor {
   [[gnu::always_inline]] Status tick(std::uint32_t id) {
     const Node& n = nodes_[id];
     Status s = Status::Failure;
-    if (n.kind == NodeKind::Action) {
-      s = action(id, n, states_[id]);
-    } else if (n.kind == NodeKind::Condition) {
+    if (n.kind == NodeKind::Condition) {
       s = condition(n);
+    } else if (n.kind == NodeKind::Action) {
+      s = action(id, n, states_[id]);
     } else {
       return tick_inner(id);
     }
@@ -116,11 +116,12 @@ class Executor {
   }
 
   void set(std::uint32_t id, Status s) {
-    NodeState& st = states_[id];
-    if (st.status == s) {
-      return;
-    }
-    st.status = s;
+    if (states_[id].status != s) change(id, s);
+  }
+
+  // set() for a status known to differ.
+  void change(std::uint32_t id, Status s) {
+    states_[id].status = s;
     if (ctx_.trace != nullptr) {
       ctx_.trace->push({ctx_.cycle, TraceKind::NodeStatus, static_cast<std::uint8_t>(s),
                         static_cast<std::uint16_t>(id)});
@@ -130,10 +131,11 @@ class Executor {
   // BehaviorTree.CPP's resetChildren(): halt Running children, set completed ones to Idle.
   void reset_range(std::uint32_t begin, std::uint32_t end) {
     for (std::uint32_t c = begin; c < end; ++c) {
-      if (states_[c].status == Status::Running) {
+      const Status s = states_[c].status;
+      if (s == Status::Running) {
         halt_node(c);
-      } else {
-        set(c, Status::Idle);
+      } else if (s != Status::Idle) {
+        change(c, Status::Idle);
       }
     }
   }
