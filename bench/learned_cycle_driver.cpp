@@ -63,12 +63,9 @@ int replay(const sim::SimModel& model, const char* path, const char* flags_path)
   cap.trace = 256;
   // A tick memo as Controller<C> has one, sized from the model.
   std::vector<rt::NodeState> before(m.node_count);
-  std::vector<rt::TraceEvent> events(2u * m.node_count + 2u);
   rt::TickMemo memo;
   memo.before = before.data();
   memo.capacity = m.node_count;
-  memo.events = events.data();
-  memo.event_capacity = static_cast<std::uint16_t>(events.size());
   // And room for every DMP's start constants, as Controller<C> has with C.dmps = dmp_count.
   std::vector<rt::DmpConstants> constants(m.dmp_count);
   rt::ControllerCore core;

@@ -440,20 +440,16 @@ std::uint32_t pushed_since(const TraceLog& log, std::uint16_t size, std::uint32_
   return (log.size - size) + (log.dropped - dropped);
 }
 
-// Copies the last `count` events of `log` into the memo; false when they do not all fit (or
-// some were overwritten within the tick), so the tick cannot be replayed.
-bool keep_events(const TraceLog& log, std::uint32_t count, TickMemo& m) {
-  if (count > m.event_capacity || count > log.size) {
-    return false;
-  }
-  // The last `count` events end just before log.next: one or two runs of the ring.
-  const std::uint32_t start =
-      log.next >= count ? log.next - count : log.next + log.capacity - count;
-  const std::uint32_t first_run = start + count <= log.capacity ? count : log.capacity - start;
-  std::memcpy(m.events, log.events + start, sizeof(TraceEvent) * first_run);
-  std::memcpy(m.events + first_run, log.events, sizeof(TraceEvent) * (count - first_run));
-  m.event_count = static_cast<std::uint16_t>(count);
-  return true;
+// The event pushed just before the newest `count` is a NodeStatus stamped `cycle`, or it may be
+// (the tick's own events overwrote it). `size_before`: the log's size before those events.
+bool status_before(const TraceLog& log, std::uint32_t count, std::uint32_t cycle,
+                   std::uint16_t size_before) {
+  if (size_before == 0) return false;    // nothing before them
+  if (count >= log.size) return true;    // overwritten: cannot tell
+  const std::uint32_t back = count + 1;  // <= size <= capacity
+  const TraceEvent& e =
+      log.events[log.next >= back ? log.next - back : log.next + log.capacity - back];
+  return e.kind == TraceKind::NodeStatus && e.cycle == cycle;
 }
 
 bool same_owner_and_counts(const ActionSlot& a, const ActionSlot& b) {
@@ -480,8 +476,8 @@ Status tick_memo(const Model& model, NodeState* states, const TickContext& ctx, 
   if (memo.fixed_point && same_inputs(model, ctx, memo) &&
       std::memcmp(states, memo.before, bytes) == 0) {
     ++memo.skipped;
-    // What the repeated tick pushed, stamped with this tick's cycle.
-    if (ctx.trace != nullptr) ctx.trace->push_stamped(memo.events, memo.event_count, ctx.cycle);
+    // The repeated tick's events, as one TickRepeat (extended while the run lasts).
+    if (ctx.trace != nullptr && memo.event_count > 0) ctx.trace->push_repeat(ctx.cycle);
     return memo.root;
   }
   std::memcpy(memo.before, states, bytes);
@@ -492,12 +488,16 @@ Status tick_memo(const Model& model, NodeState* states, const TickContext& ctx, 
 
   memo.root = tick(model, states, ctx);
 
-  memo.event_count = 0;
   memo.fixed_point =
-      same_owner_and_counts(*ctx.slot, slot_before) &&
-      std::memcmp(states, memo.before, bytes) == 0 &&
-      (ctx.trace == nullptr ||
-       keep_events(*ctx.trace, pushed_since(*ctx.trace, trace_size, trace_dropped), memo));
+      same_owner_and_counts(*ctx.slot, slot_before) && std::memcmp(states, memo.before, bytes) == 0;
+  memo.event_count = 0;
+  if (memo.fixed_point && ctx.trace != nullptr) {
+    memo.event_count = pushed_since(*ctx.trace, trace_size, trace_dropped);
+    // A TickRepeat names the repeated events by their cycle stamp, so a tick whose stamp
+    // NodeStatus events before it already carry (another tick in the same cycle) is not repeated.
+    memo.fixed_point = memo.event_count == 0 ||
+                       !status_before(*ctx.trace, memo.event_count, ctx.cycle, trace_size);
+  }
   // Whether now_ms is an input: needed only when the next tick may skip, and computed once per
   // node table (the tables are constant).
   if (memo.fixed_point &&

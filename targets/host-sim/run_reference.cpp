@@ -31,11 +31,10 @@ void print_segment(const Segment& s, double end_s, const rt::Outputs& out) {
 
 // One line per trace event, oldest first: cycle,kind,id,value.
 void dump_trace(const rt::TraceLog& log) {
-  const char* kinds[] = {"node-status", "action-switch", "fault"};
   std::printf("cycle,kind,id,value\n");
   for (std::uint16_t i = 0; i < log.size; ++i) {
     const rt::TraceEvent& e = log.at(i);
-    std::printf("%u,%s,%u,%u\n", e.cycle, kinds[static_cast<int>(e.kind)], e.id, e.value);
+    std::printf("%u,%s,%u,%u\n", e.cycle, rt::to_string(e.kind), e.id, e.value);
   }
   if (log.dropped > 0) std::printf("# %u older events overwritten\n", log.dropped);
 }

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "test_bt_rig.hpp"
+#include "trace_history.hpp"
 
 namespace bt_test {
 namespace {
@@ -355,40 +356,86 @@ TEST_CASE("Condition compares its feature", "[bt]") {
 }  // namespace
 }  // namespace bt_test
 
-// TraceLog::push_stamped (what a skipped tick pushes) against push() one event at a time, from
-// every fill level of a small ring, wrapping and dropping.
-TEST_CASE("push_stamped gives the log that push() one event at a time gives", "[trace][memo]") {
+// TraceLog::push_repeat (what a skipped tick pushes), by hand: a run of ticks at a fixed
+// spacing is one event, anything else starts a new one.
+TEST_CASE("push_repeat extends a run of skipped ticks and starts a new one otherwise",
+          "[trace][memo]") {
   using btdmp::rt::Trace;
   using btdmp::rt::TraceEvent;
   using btdmp::rt::TraceKind;
-  TraceEvent src[9];
-  for (std::uint16_t i = 0; i < 9; ++i) {
-    src[i] = TraceEvent{100u + i, TraceKind::NodeStatus, static_cast<std::uint8_t>(i % 4), i};
+  const auto is = [](const TraceEvent& e, std::uint32_t cycle, std::uint8_t stride,
+                     std::uint16_t count) {
+    return e.kind == TraceKind::TickRepeat && e.cycle == cycle && e.value == stride &&
+           e.id == count;
+  };
+  Trace<4> t;
+  t.log.push_repeat(7);  // empty log: a new run of one
+  REQUIRE(t.log.size == 1);
+  CHECK(is(t.log.at(0), 7, 0, 1));
+  t.log.push_repeat(8);  // the next cycle: the spacing is 1
+  t.log.push_repeat(9);
+  REQUIRE(t.log.size == 1);
+  CHECK(is(t.log.at(0), 7, 1, 3));
+  t.log.push_repeat(11);  // 9 -> 11 breaks the spacing: a new run
+  REQUIRE(t.log.size == 2);
+  CHECK(is(t.log.at(1), 11, 0, 1));
+  t.log.push_repeat(13);  // every other cycle (bt_divisor 2)
+  t.log.push_repeat(15);
+  CHECK(is(t.log.at(1), 11, 2, 3));
+  t.log.push(TraceEvent{16, TraceKind::ActionSwitch, 0, 3});  // another event ends the run
+  t.log.push_repeat(17);
+  REQUIRE(t.log.size == 4);
+  CHECK(is(t.log.at(3), 17, 0, 1));
+  t.log.push_repeat(17 + 256);  // more than 255 cycles apart: not a spacing, a new run
+  REQUIRE(t.log.size == 4);     // the ring wrapped: the oldest event went
+  CHECK(t.log.dropped == 1);
+  CHECK(is(t.log.at(2), 17, 0, 1));
+  CHECK(is(t.log.at(3), 17 + 256, 0, 1));
+  t.log.push_repeat(17 + 257);  // the newest event sits at the ring's end: still found
+  CHECK(is(t.log.at(3), 17 + 256, 1, 2));
+  // A full run (65535 ticks) starts a new one; the count never wraps to 0.
+  Trace<2> full;
+  for (std::uint32_t c = 0; c < 65536; ++c) full.log.push_repeat(c);
+  REQUIRE(full.log.size == 2);
+  CHECK(is(full.log.at(0), 0, 1, 65535));
+  CHECK(is(full.log.at(1), 65535, 0, 1));
+  // Across the cycle counter's wrap the spacing holds (unsigned difference).
+  Trace<2> wrap;
+  wrap.log.push_repeat(0xFFFFFFFFu);
+  wrap.log.push_repeat(0);
+  CHECK(is(wrap.log.at(0), 0xFFFFFFFFu, 1, 2));
+  // A log without storage takes nothing.
+  Trace<0> none;
+  none.log.push_repeat(1);
+  CHECK(none.log.size == 0);
+}
+
+// Two ticks stamped with the same cycle (a caller that ticks twice per cycle): a TickRepeat names
+// the events it repeats by their stamp, so the second tick must not be repeated, or the repeat
+// would stand for both ticks' events. The memo's expanded trace equals the plain one.
+TEST_CASE("tick_memo() does not repeat a tick whose cycle stamp another tick shares",
+          "[trace][memo]") {
+  bt_test::Rig plain("Sequence(C0)");
+  bt_test::Rig memo("Sequence(C0)");
+  memo.use_memo = true;
+  plain.use_trace = memo.use_trace = true;
+  const std::uint32_t stamps[] = {5, 5, 6, 7, 8};
+  for (const std::uint32_t c : stamps) {
+    plain.cycle = memo.cycle = c;
+    plain.step();
+    memo.step();
   }
-  for (std::uint16_t before = 0; before < 12; ++before) {
-    for (std::uint16_t count = 0; count <= 9; ++count) {
-      Trace<5> a;
-      Trace<5> b;
-      for (std::uint16_t i = 0; i < before; ++i) {
-        a.log.push(TraceEvent{i, TraceKind::Fault, 1, 0});
-        b.log.push(TraceEvent{i, TraceKind::Fault, 1, 0});
-      }
-      for (std::uint16_t i = 0; i < count; ++i) {
-        TraceEvent e = src[i];
-        e.cycle = 7;
-        a.log.push(e);
-      }
-      b.log.push_stamped(src, count, 7);
-      INFO("before " << before << " count " << count);
-      REQUIRE(a.log.next == b.log.next);
-      REQUIRE(a.log.size == b.log.size);
-      REQUIRE(a.log.dropped == b.log.dropped);
-      for (std::uint16_t i = 0; i < a.log.size; ++i) {
-        REQUIRE(a.log.at(i).cycle == b.log.at(i).cycle);
-        REQUIRE(a.log.at(i).kind == b.log.at(i).kind);
-        REQUIRE(a.log.at(i).value == b.log.at(i).value);
-        REQUIRE(a.log.at(i).id == b.log.at(i).id);
-      }
-    }
-  }
+  trace_test::TraceHistory a;
+  trace_test::TraceHistory b;
+  a.sync(plain.trace());
+  b.sync(memo.trace());
+  // By hand: the first tick takes the Sequence to Failure (3 events); every later one pushes
+  // C0 Failure, C0 Idle. The memo skips the ticks at 7 and 8 only.
+  REQUIRE(a.events.size() == 3 + 4 * 2);
+  CHECK(memo.memo.memo.skipped == 2);
+  REQUIRE(b.events.size() == 3 + 2 * 2 + 1);
+  CHECK(b.events.back().kind == btdmp::rt::TraceKind::TickRepeat);
+  CHECK(b.events.back().cycle == 7);
+  CHECK(b.events.back().id == 2);
+  CHECK(trace_test::first_difference(a.events, trace_test::expand_repeats(b.events)) == -1);
 }

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "test_bt_rig.hpp"
+#include "trace_history.hpp"
 
 namespace bt_test {
 namespace {
@@ -742,22 +743,10 @@ bool same_slot(const ActionSlot& a, const ActionSlot& b) {
          a.progress == b.progress && a.playing == b.playing;
 }
 
-bool same_events(const Rig& a, const Rig& b) {
-  const std::vector<TraceEvent> x = a.events();
-  const std::vector<TraceEvent> y = b.events();
-  if (x.size() != y.size()) return false;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    if (x[i].cycle != y[i].cycle || x[i].kind != y[i].kind || x[i].value != y[i].value ||
-        x[i].id != y[i].id) {
-      return false;
-    }
-  }
-  return true;
-}
-
 // tick_memo() against tick() on the same random trees and inputs that mostly stay unchanged
 // (features flip rarely, motions end rarely, some trials hold the clock): every tick the root
-// status, every node state, the whole slot and the trace must be identical.
+// status, every node state, the whole slot and the trace (the memo's TickRepeat events
+// expanded) must be identical.
 TEST_CASE("tick_memo() gives exactly what tick() gives, skipping unchanged ticks", "[bt][memo]") {
   std::mt19937 rng(7u);
   std::uniform_int_distribution<int> pick(0, 99);
@@ -773,6 +762,8 @@ TEST_CASE("tick_memo() gives exactly what tick() gives, skipping unchanged ticks
     const bool trace = trial % 3 == 0;
     const bool hold_clock = trial % 2 == 0;
     plain.use_trace = memo.use_trace = trace;
+    trace_test::TraceHistory plain_events;
+    trace_test::TraceHistory memo_events;
     std::string bits = "0000";
     for (int t = 0; t < 60; ++t) {
       for (char& b : bits) {
@@ -800,7 +791,10 @@ TEST_CASE("tick_memo() gives exactly what tick() gives, skipping unchanged ticks
       REQUIRE(same_states(plain, memo));
       REQUIRE(same_slot(plain.slot, memo.slot));
       REQUIRE(plain.last_started == memo.last_started);
-      REQUIRE(same_events(plain, memo));
+      plain_events.sync(plain.trace());
+      memo_events.sync(memo.trace());
+      REQUIRE(trace_test::first_difference(plain_events.events,
+                                           trace_test::expand_repeats(memo_events.events)) == -1);
       ++ticks;
     }
     skipped += memo.memo.memo.skipped;

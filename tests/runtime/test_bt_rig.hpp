@@ -141,6 +141,7 @@ class Rig {
     return out;
   }
   void clear_trace() { trace_.log.clear(); }
+  const btdmp::rt::TraceLog& trace() const { return trace_.log; }
 
   // Runs a table tick by tick; the failing tick is named in the report.
   template <std::size_t N>

@@ -9,6 +9,7 @@
 #include "btdmp/rt/controller.hpp"
 #include "btdmp/rt/testing.hpp"
 #include "reference_model.hpp"
+#include "trace_history.hpp"
 
 using namespace btdmp;
 using rt::Fault;
@@ -357,21 +358,11 @@ struct PlainController {
   }
 };
 
-bool same_trace(const rt::TraceLog& a, const rt::TraceLog& b) {
-  if (a.size != b.size || a.dropped != b.dropped || a.next != b.next) return false;
-  for (std::uint16_t i = 0; i < a.size; ++i) {
-    const rt::TraceEvent& x = a.at(i);
-    const rt::TraceEvent& y = b.at(i);
-    if (x.cycle != y.cycle || x.kind != y.kind || x.value != y.value || x.id != y.id) return false;
-  }
-  return true;
-}
-
 }  // namespace
 
-// Controller<C> ticks with its memo; the same controller without one must give the same outputs,
-// step results and trace every cycle, while features flip now and then (both roots, short DMPs
-// so that actions finish, switch and repeat).
+// Controller<C> ticks with its memo; the same controller without one must give the same outputs
+// and step results every cycle and the same trace (the memo's TickRepeat events expanded), while
+// features flip now and then (both roots, short DMPs so that actions finish, switch and repeat).
 TEST_CASE("the controller's tick memo changes no output and no trace event", "[memo]") {
   for (const bool reactive : {false, true}) {
     rt::Config c = loose_config();
@@ -389,6 +380,8 @@ TEST_CASE("the controller's tick memo changes no output and no trace event", "[m
     auto next = [&seed] { return seed = seed * 1664525u + 1013904223u; };
     int switches = 0;
     std::uint16_t last_action = rt::kNoAction;
+    trace_test::TraceHistory memo_events;
+    trace_test::TraceHistory plain_events;
     for (int k = 0; k < 20000; ++k) {
       if (next() % 200 == 0) {
         const std::uint32_t f = next() % 6;
@@ -403,7 +396,8 @@ TEST_CASE("the controller's tick memo changes no output and no trace event", "[m
       INFO("reactive " << reactive << " cycle " << k);
       REQUIRE(ra == rb);
       REQUIRE(std::memcmp(&a, &b, sizeof a) == 0);
-      REQUIRE(same_trace(memo.trace(), plain.trace.log));
+      memo_events.sync(memo.trace());
+      plain_events.sync(plain.trace.log);
       switches += a.active_action != last_action;
       last_action = a.active_action;
       if (ra == rt::StepResult::Fault) {  // e.g. NoProgress: clear both and go on
@@ -414,6 +408,13 @@ TEST_CASE("the controller's tick memo changes no output and no trace event", "[m
         in.features[next() % 6] = 1;  // keep something applicable
       }
     }
+    const std::vector<rt::TraceEvent> expanded = trace_test::expand_repeats(memo_events.events);
+    const long diff = trace_test::first_difference(plain_events.events, expanded);
+    INFO("reactive " << reactive << ": first differing event " << diff << " of "
+                     << plain_events.events.size());
+    CHECK(diff == -1);
+    // The memo's log is the shorter: one TickRepeat per run of skipped ticks.
+    CHECK(memo_events.events.size() * 2 < plain_events.events.size());
     // It did skip ticks (most: features change every 200 cycles on average).
     CHECK(memo.core().memo->skipped > 10000u / c.bt_divisor);
     CHECK(switches > 100);  // and actions did start, finish and switch meanwhile (468 / 704 seen)

@@ -71,18 +71,16 @@ struct TickContext {
 Status tick(const Model& model, NodeState* states, const TickContext& ctx);
 
 // What tick_memo() remembers of the last tick: the states it started from, the inputs it read,
-// whether it was a fixed point (it left the node states and the slot as it found them) and the
-// trace events it pushed, which a skipped tick pushes again. The caller owns the storage
-// (TickMemoStorage<N> below, N >= model.node_count).
+// whether it was a fixed point (it left the node states and the slot as it found them) and how
+// many trace events it pushed. The caller owns the storage (TickMemoStorage<N> below,
+// N >= model.node_count).
 struct TickMemo {
-  NodeState* before = nullptr;       // capacity entries
-  std::uint16_t capacity = 0;        // a larger tree is ticked plainly, never skipped
-  TraceEvent* events = nullptr;      // event_capacity entries: the last tick's trace events
-  std::uint16_t event_capacity = 0;  // a tick that pushes more is not skipped the next time
-  std::uint16_t event_count = 0;     // events the last tick pushed (cycle stamps are replaced)
-  const TraceLog* trace = nullptr;   // the trace the last tick pushed to (a skip needs the same)
-  bool fixed_point = false;          // the last tick changed nothing; inputs below are what it read
-  bool reads_time = false;           // the tree has a Timeout, so now_ms is an input
+  NodeState* before = nullptr;      // capacity entries
+  std::uint16_t capacity = 0;       // a larger tree is ticked plainly, never skipped
+  std::uint32_t event_count = 0;    // events the last tick pushed: a skip repeats them if any
+  const TraceLog* trace = nullptr;  // the trace the last tick pushed to (a skip needs the same)
+  bool fixed_point = false;         // the last tick changed nothing; inputs below are what it read
+  bool reads_time = false;          // the tree has a Timeout, so now_ms is an input
   const Node* time_checked_for = nullptr;  // the node table (and count) reads_time is for
   std::uint16_t time_checked_count = 0;
   Status root = Status::Idle;  // what the last tick returned
@@ -93,13 +91,10 @@ struct TickMemo {
   real features[kMaxFeatures] = {};
 };
 
-// A fixed-point tick pushes at most two events per node in the trees seen (a condition goes
-// Success or Failure, then Idle when its composite resets); E bounds what is replayed.
-template <std::uint16_t N, std::uint16_t E = 2 * N + 2>
+template <std::uint16_t N>
 struct TickMemoStorage {
   NodeState before[N > 0 ? N : 1] = {};
-  TraceEvent events[E > 0 ? E : 1] = {};
-  TickMemo memo{before, N, events, E};
+  TickMemo memo{before, N};
   constexpr TickMemoStorage() = default;
   TickMemoStorage(const TickMemoStorage&) = delete;
   TickMemoStorage& operator=(const TickMemoStorage&) = delete;
@@ -109,10 +104,12 @@ struct TickMemoStorage {
 // it started from the node states there are now, and the inputs it reads are unchanged
 // (features, slot requested/request_seq/active_seq/progress, now_ms if the tree has a Timeout,
 // and the trace it pushes to). tick() is a function of exactly those, so a skipped tick returns
-// what tick() would, leaves the same states and slot, and pushes the same trace events (those
-// the last tick pushed, stamped with ctx.cycle). Costs a copy and compare of the node states on
-// a tick that is not skipped. Any outside change (halt(), reset(), the motion layer) is seen by
-// the comparisons; no invalidation is needed.
+// what tick() would and leaves the same states and slot. Its trace events would be those of the
+// last tick that ran, stamped with ctx.cycle: it records them as one TickRepeat (trace.hpp),
+// extended over a run of skipped ticks, so the log keeps the changes rather than the same
+// events every tick. Costs a copy and compare of the node states on a tick that is not skipped. Any
+// outside change (halt(), reset(), the motion layer) is seen by the comparisons; no invalidation is
+// needed.
 Status tick_memo(const Model& model, NodeState* states, const TickContext& ctx, TickMemo& memo);
 
 // Forgets the last tick, so that the next tick_memo() ticks (init: no stale memo across models).

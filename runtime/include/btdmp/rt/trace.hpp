@@ -4,7 +4,6 @@
 #pragma once
 
 #include <cstdint>
-#include <cstring>
 
 namespace btdmp::rt {
 
@@ -12,6 +11,11 @@ enum class TraceKind : std::uint8_t {
   NodeStatus,    // id = node index, value = the Status it changed to
   ActionSwitch,  // id = action index now playing (0xFFFF = none), value = DMP index within chain
   Fault,         // id = 0, value = FaultCode
+  // A run of ticks that tick_memo() skipped: each pushed, in effect, the NodeStatus events of the
+  // last tick that ran (those stamped with its cycle), stamped with its own cycle. cycle = the
+  // first skipped tick, id = how many (1..65535), value = cycles between them (0: one tick, or
+  // more than 255). expand_repeats() in docs/bt-semantics.md turns it back into those events.
+  TickRepeat,
 };
 
 constexpr const char* to_string(TraceKind kind) {
@@ -22,6 +26,8 @@ constexpr const char* to_string(TraceKind kind) {
       return "action-switch";
     case TraceKind::Fault:
       return "fault";
+    case TraceKind::TickRepeat:
+      return "tick-repeat";
   }
   return "?";
 }
@@ -51,31 +57,22 @@ struct TraceLog {
       ++dropped;
     }
   }
-  // Pushes events[0..count) with their cycle replaced by `cycle`: the same log as `count`
-  // push() calls, with the size and drop counts updated once.
-  void push_stamped(const TraceEvent* src, std::uint16_t count, std::uint32_t cycle) {
-    if (capacity == 0 || count == 0) return;
-    if (count > capacity) {  // only the last `capacity` land; rare enough for the simple loop
-      for (std::uint16_t i = 0; i < count; ++i)
-        push(TraceEvent{cycle, src[i].kind, src[i].value, src[i].id});
-      return;
+  // A skipped tick at `cycle`: extends the TickRepeat event the log ends with when this tick is
+  // the next of its run (same spacing), else pushes a new one. O(1).
+  void push_repeat(std::uint32_t cycle) {
+    if (capacity == 0) return;
+    if (size > 0) {
+      TraceEvent& last = events[next == 0 ? capacity - 1 : next - 1];
+      const std::uint32_t gap = cycle - last.cycle;  // unsigned: right across the wrap
+      if (last.kind == TraceKind::TickRepeat && last.id < 0xFFFF) {
+        if (last.id == 1 && gap >= 1 && gap <= 0xFF) last.value = static_cast<std::uint8_t>(gap);
+        if (last.value != 0 && gap == std::uint32_t{last.value} * last.id) {
+          ++last.id;
+          return;
+        }
+      }
     }
-    // At most two runs of the ring: copy them whole, then stamp the cycle.
-    const std::uint16_t first =
-        count <= capacity - next ? count : static_cast<std::uint16_t>(capacity - next);
-    std::memcpy(events + next, src, sizeof(TraceEvent) * first);
-    std::memcpy(events, src + first, sizeof(TraceEvent) * (count - first));
-    for (std::uint16_t i = 0; i < first; ++i) events[next + i].cycle = cycle;
-    for (std::uint16_t i = first; i < count; ++i) events[i - first].cycle = cycle;
-    const std::uint32_t end = static_cast<std::uint32_t>(next) + count;
-    next = static_cast<std::uint16_t>(end >= capacity ? end - capacity : end);
-    const std::uint32_t room = static_cast<std::uint32_t>(capacity - size);
-    if (count <= room) {
-      size = static_cast<std::uint16_t>(size + count);
-    } else {
-      dropped += count - room;
-      size = capacity;
-    }
+    push(TraceEvent{cycle, TraceKind::TickRepeat, 0, 1});
   }
   // i = 0 is the oldest event held.
   const TraceEvent& at(std::uint16_t i) const {
