@@ -68,10 +68,11 @@ int replay(const sim::SimModel& model, const char* path, const char* flags_path)
   memo.capacity = m.node_count;
   // And room for every DMP's start constants, as Controller<C> has with C.dmps = dmp_count.
   std::vector<rt::DmpConstants> constants(m.dmp_count);
+  rt::FeatureFilterStorage<rt::kMaxFeatures> filter;
   rt::ControllerCore core;
-  const rt::Storage storage{nodes.data(),     static_cast<std::uint32_t>(nodes.size()),
-                            &trace.log,       &memo,
-                            constants.data(), static_cast<std::uint32_t>(constants.size())};
+  const rt::Storage storage{
+      nodes.data(),     static_cast<std::uint32_t>(nodes.size()),     &trace.log,   &memo,
+      constants.data(), static_cast<std::uint32_t>(constants.size()), filter.view()};
   if (!rt::init(core, m, cap, config, storage).ok()) throw std::runtime_error("init failed");
   std::vector<rt::Outputs> outs(cycles.size());
   setup_done();

@@ -215,6 +215,11 @@ const DmpConstants* prepare_dmps(ControllerCore& c, const Storage& storage) {
   return storage.dmp_constants;
 }
 
+bool filter_fits(const FeatureFilter& f, const Model& m) {
+  return f.value != nullptr && f.run_us != nullptr && f.differs != nullptr &&
+         f.capacity >= m.feature_count;
+}
+
 StepResult result_of(const ControllerCore& c) {
   if (c.fault != Fault::None) return StepResult::Fault;
   switch (c.root_status) {
@@ -260,7 +265,7 @@ const char* to_string(InitError error) {
     case InitError::BadConfig:
       return "config out of range";
     case InitError::BadStorage:
-      return "node storage smaller than the model";
+      return "storage smaller than the model (nodes, or the debounce's features)";
   }
   return "unknown init error";
 }
@@ -285,7 +290,8 @@ InitResult init(ControllerCore& c, const Model& model, const Capacity& capacity,
   if (!check.ok()) return InitResult{InitError::BadModel, check};
   const std::uint8_t pos_dims = model.dmp_count > 0 ? model.dmps[0].pos_dims : 0;
   if (!config_valid(config, pos_dims)) return InitResult{InitError::BadConfig, {}};
-  if (storage.nodes == nullptr || storage.node_capacity < model.node_count) {
+  if (storage.nodes == nullptr || storage.node_capacity < model.node_count ||
+      (filter_enabled(model) && !filter_fits(storage.filter, model))) {
     return InitResult{InitError::BadStorage, {}};
   }
   // Field by field rather than from a ControllerCore temporary: nothing large on the stack.
@@ -320,6 +326,7 @@ InitResult init(ControllerCore& c, const Model& model, const Capacity& capacity,
   c.root_status = Status::Idle;
   c.fault = Fault::None;
   c.filtering = filter_enabled(model);
+  c.filter = storage.filter;
   reset_guard(c);
   reset(model, c.nodes);
   if (c.trace != nullptr) c.trace->clear();

@@ -128,10 +128,13 @@ bool same_constants(const rt::DmpConstants& a, const rt::DmpConstants& b, std::u
 rt::ControllerCore& core_without_ram_constants(std::uint32_t period_us) {
   static rt::ControllerCore core;
   static rt::NodeState nodes[eq_capacity.nodes];
+  static rt::FeatureFilterStorage<eq_capacity.features> filter;
   rt::Config config;
   config.period_us = period_us;
   REQUIRE(
-      rt::init(core, eq_model(), eq_capacity, config, rt::Storage{nodes, eq_capacity.nodes}).ok());
+      rt::init(core, eq_model(), eq_capacity, config,
+               rt::Storage{nodes, eq_capacity.nodes, nullptr, nullptr, nullptr, 0, filter.view()})
+          .ok());
   return core;
 }
 

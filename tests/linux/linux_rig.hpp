@@ -1,5 +1,5 @@
-// A scripted bus for the controller session: the reference model behind rt::can::ControllerNode, an arm
-// that encodes SYNC / feedback / features / commands with the protocol codec, and a Port whose
+// A scripted bus for the controller session: the reference model behind rt::can::ControllerNode, an
+// arm that encodes SYNC / feedback / features / commands with the protocol codec, and a Port whose
 // receive and send results the test sets.
 #pragma once
 
@@ -89,6 +89,7 @@ struct ControllerRig {
   rt::ControllerCore core{};
   rt::NodeState nodes[test::kReferenceCapacity.nodes]{};
   rt::Trace<256> trace{};
+  rt::FeatureFilterStorage<test::kReferenceCapacity.features> filter{};
   can::ControllerNode node{};
 
   explicit ControllerRig(can::Pacing pacing, can::Bus bus = can::Bus::Fd) {
@@ -96,7 +97,8 @@ struct ControllerRig {
     config.period_us = bus == can::Bus::Fd ? 1000 : 2000;
     const rt::InitResult r =
         rt::init(core, test::reference_model(), test::kReferenceCapacity, config,
-                 rt::Storage{nodes, test::kReferenceCapacity.nodes, &trace.log});
+                 rt::Storage{nodes, test::kReferenceCapacity.nodes, &trace.log, nullptr, nullptr, 0,
+                             filter.view()});
     if (!r.ok()) throw std::runtime_error("reference model init failed");
     can::NodeConfig nc{};
     nc.link = can::Link{bus, 1, 2};

@@ -352,9 +352,11 @@ struct PlainController {
   rt::ControllerCore core{};
   rt::NodeState nodes[test::kReferenceCapacity.nodes]{};
   rt::Trace<test::kReferenceCapacity.trace> trace{};
+  rt::FeatureFilterStorage<test::kReferenceCapacity.features> filter{};
   rt::InitResult init(const rt::Model& m, const rt::Config& c) {
     return rt::init(core, m, test::kReferenceCapacity, c,
-                    rt::Storage{nodes, test::kReferenceCapacity.nodes, &trace.log, nullptr});
+                    rt::Storage{nodes, test::kReferenceCapacity.nodes, &trace.log, nullptr, nullptr,
+                                0, filter.view()});
   }
 };
 

@@ -319,7 +319,8 @@ TEST_CASE("the filter on three features at once, against a hand-computed schedul
   const std::uint32_t d[] = {2000, 0, 3000};
   rt::Model m = condition_model(d);
   m.feature_count = 3;
-  rt::FeatureFilter f;
+  rt::FeatureFilterStorage<3> storage;
+  rt::FeatureFilter f = storage.view();
   const int raw[9][3] = {{0, 0, 0}, {1, 0, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 0},
                          {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}};
   // What the tree sees after each sample, worked out from the rule (docs/controller.md):
@@ -357,7 +358,8 @@ namespace {
 // what the tree saw after each sample.
 std::vector<std::vector<int>> filtered(const rt::Model& m, std::uint32_t period_us,
                                        const std::vector<std::vector<int>>& raw) {
-  rt::FeatureFilter f;
+  rt::FeatureFilterStorage<rt::kMaxFeatures> storage;
+  rt::FeatureFilter f = storage.view();
   std::vector<std::vector<int>> out;
   for (const std::vector<int>& row : raw) {
     rt::real in[rt::kMaxFeatures] = {};
@@ -528,4 +530,26 @@ TEST_CASE("through the controller, the tree never sees half of the flickering pi
   CHECK(run(none) == flip);
   const std::uint32_t d[] = {66'000, 66'000};
   CHECK(run(d).empty());
+}
+
+// The debounce's arrays are the caller's, sized for the model: init refuses a filtered model
+// without them or with fewer entries than features, and needs none for an unfiltered model.
+TEST_CASE("init asks for the debounce's storage only when the model filters, and checks its size") {
+  const std::uint32_t d[] = {5000, 0};
+  const rt::Model filtered = condition_model(d);  // 2 features
+  const rt::Model plain = condition_model(nullptr);
+  rt::ControllerCore core;
+  rt::NodeState nodes[3];
+  const rt::Config c = config(1000);
+  rt::FeatureFilterStorage<1> small;
+  rt::FeatureFilterStorage<2> exact;
+  const auto with = [&](const rt::FeatureFilter& f) {
+    return rt::Storage{nodes, 3, nullptr, nullptr, nullptr, 0, f};
+  };
+  CHECK(rt::init(core, filtered, kCondCap, c, with({})).error == rt::InitError::BadStorage);
+  CHECK(rt::init(core, filtered, kCondCap, c, with(small.view())).error ==
+        rt::InitError::BadStorage);
+  CHECK(rt::init(core, filtered, kCondCap, c, with(exact.view())).ok());
+  CHECK(core.filter.value == exact.value);
+  CHECK(rt::init(core, plain, kCondCap, c, with({})).ok());
 }

@@ -18,6 +18,7 @@ namespace {
 
 constinit rt::ControllerCore core{};
 constinit rt::NodeState nodes[fw_capacity.nodes > 0 ? fw_capacity.nodes : 1]{};
+constinit rt::FeatureFilterStorage<fw_capacity.features> filter{};
 constinit can::ControllerNode node{};
 constinit can::Outbox outbox{};
 fw::PortStatus last_status{};
@@ -85,7 +86,9 @@ int main() {
   rt_config.period_us = 1'000'000u / fw::kBoardCycleHz;
   rt_config.watchdog_us = BTDMP_FW_WATCHDOG_US;
   rt_config.end_hold_us = BTDMP_FW_END_HOLD_US;
-  const rt::Storage storage{nodes, fw_capacity.nodes, fw::trace_log<fw_capacity.trace>()};
+  const rt::Storage storage{nodes,        fw_capacity.nodes, fw::trace_log<fw_capacity.trace>(),
+                            nullptr,      nullptr,           0,
+                            filter.view()};
   if (!rt::init(core, fw_model(), fw_capacity, rt_config, storage).ok()) halt();
   if (can::node_init(node, core, config) != can::NodeError::Ok) halt();
   std::uint32_t last_tick = fw::board_ticks();

@@ -21,6 +21,7 @@ namespace {
 
 constinit rt::ControllerCore core{};
 constinit rt::NodeState nodes[fw_capacity.nodes > 0 ? fw_capacity.nodes : 1]{};
+constinit rt::FeatureFilterStorage<fw_capacity.features> filter{};
 
 rt::Config config_of(const fw::ReplayConfig& r) {
   rt::Config c;
@@ -42,7 +43,9 @@ rt::Config config_of(const fw::ReplayConfig& r) {
 
 // Replays one episode; returns the largest command difference in nanometres, or -1 on a fault.
 std::int32_t replay(const fw::ReplayEpisode& episode) {
-  const rt::Storage storage{nodes, fw_capacity.nodes, fw::trace_log<fw_capacity.trace>()};
+  const rt::Storage storage{nodes,        fw_capacity.nodes, fw::trace_log<fw_capacity.trace>(),
+                            nullptr,      nullptr,           0,
+                            filter.view()};
   if (!rt::init(core, fw_model(), fw_capacity, config_of(fw::kReplayConfig), storage).ok())
     return -1;
   rt::real worst = 0;

@@ -23,7 +23,9 @@ std::string JsonModel::init(const Options& options, const rt::Config& config) {
   nodes_.assign(model.node_count, rt::NodeState{});
   rt::Capacity capacity = rt::required_capacity(model);
   capacity.trace = 256;
-  const rt::Storage storage{nodes_.data(), static_cast<std::uint32_t>(nodes_.size()), &trace_.log};
+  const rt::Storage storage{
+      nodes_.data(), static_cast<std::uint32_t>(nodes_.size()), &trace_.log, nullptr, nullptr, 0,
+      filter_.view()};
   const rt::InitResult r = rt::init(core_, model, capacity, config, storage);
   if (r.ok()) return {};
   if (r.error == rt::InitError::BadModel)

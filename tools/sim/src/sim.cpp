@@ -241,7 +241,9 @@ rt::InitResult HostController::init(const rt::Model& model, const rt::Config& co
   nodes.assign(model.node_count, rt::NodeState{});
   rt::Capacity cap = rt::required_capacity(model);
   cap.trace = 256;
-  const rt::Storage storage{nodes.data(), static_cast<std::uint32_t>(nodes.size()), &trace.log};
+  const rt::Storage storage{
+      nodes.data(), static_cast<std::uint32_t>(nodes.size()), &trace.log, nullptr, nullptr, 0,
+      filter.view()};
   return rt::init(core, model, cap, config, storage);
 }
 

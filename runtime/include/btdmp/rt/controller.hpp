@@ -159,6 +159,9 @@ struct Storage {
   // init work, O(DMPs x bases)) so that a DMP start in step() costs only its state-dependent part.
   DmpConstants* dmp_constants = nullptr;
   std::uint32_t dmp_capacity = 0;
+  // The debounce's arrays (FeatureFilterStorage<N>::view()); needed only by a model with
+  // filter_enabled(), and then with capacity >= model.feature_count.
+  FeatureFilter filter = {};
 };
 
 InitResult init(ControllerCore& core, const Model& model, const Capacity& capacity,
@@ -179,8 +182,9 @@ class Controller {
   Controller& operator=(const Controller&) = delete;
 
   InitResult init(const Model& model, const Config& config) {
-    return rt::init(core_, model, C, config,
-                    Storage{nodes_, C.nodes, &trace_.log, &memo_.memo, dmp_constants_, C.dmps});
+    return rt::init(
+        core_, model, C, config,
+        Storage{nodes_, C.nodes, &trace_.log, &memo_.memo, dmp_constants_, C.dmps, filter_.view()});
   }
   StepResult step(const Inputs& in, Outputs& out) { return rt::step(core_, in, out); }
   void clear_fault() { rt::clear_fault(core_); }
@@ -197,6 +201,7 @@ class Controller {
   Trace<C.trace> trace_{};
   TickMemoStorage<C.nodes> memo_{};
   DmpConstants dmp_constants_[C.dmps > 0 ? C.dmps : 1]{};
+  FeatureFilterStorage<C.features> filter_{};
 };
 
 }  // namespace btdmp::rt

@@ -1,7 +1,7 @@
 // Condition debouncing: the feature vector the tree reads, filtered so that the tree sees a
 // change only once the whole vector of debounced features has settled (docs/controller.md,
-// "Debounce"). Fixed memory (kMaxFeatures entries), no heap, O(feature_count) per cycle, integer
-// microseconds only.
+// "Debounce"). Caller-owned memory sized for the model (FeatureFilterStorage<N>), no heap,
+// O(feature_count) per cycle, integer microseconds only.
 #pragma once
 
 #include <cstdint>
@@ -10,13 +10,16 @@
 
 namespace btdmp::rt {
 
+// The filter's state; its arrays (capacity entries each, at least model.feature_count) are the
+// caller's: FeatureFilterStorage<N>::view() below.
 struct FeatureFilter {
-  real value[kMaxFeatures] = {};  // what the tree sees
+  real* value = nullptr;  // what the tree sees
   // Per debounced feature: microseconds its raw value has kept its relation to `value` (equal,
   // or different), counted one control period per cycle from 0 at the first sample of that
   // relation, and capped at the feature's debounce time: at the cap the feature is settled.
-  std::uint32_t run_us[kMaxFeatures] = {};
-  bool differs[kMaxFeatures] = {};  // the relation at the last sample: raw != value
+  std::uint32_t* run_us = nullptr;
+  bool* differs = nullptr;  // the relation at the last sample: raw != value
+  std::uint16_t capacity = 0;
   // Bumped whenever any `value` changes (wraps; only compared for equality): the no-progress
   // guard compares it across an action to see whether the tree's state moved.
   std::uint32_t generation = 0;
@@ -27,6 +30,15 @@ struct FeatureFilter {
 };
 
 // Whether the controller runs the filter for this model: a debounce table or a repeat limit.
+// The arrays of a filter for up to N features (a Controller<C> holds one for C.features).
+template <std::uint16_t N>
+struct FeatureFilterStorage {
+  real value[N > 0 ? N : 1] = {};
+  std::uint32_t run_us[N > 0 ? N : 1] = {};
+  bool differs[N > 0 ? N : 1] = {};
+  constexpr FeatureFilter view() { return FeatureFilter{value, run_us, differs, N}; }
+};
+
 constexpr bool filter_enabled(const Model& model) {
   return model.debounce_us != nullptr || model.max_repeats > 0;
 }

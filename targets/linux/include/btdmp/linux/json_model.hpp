@@ -27,6 +27,7 @@ class JsonModel : public ModelSource {
   std::unique_ptr<gen::RuntimeTables> tables_;
   std::vector<rt::NodeState> nodes_;
   rt::Trace<256> trace_{};
+  rt::FeatureFilterStorage<rt::kMaxFeatures> filter_{};
   rt::ControllerCore core_{};
 };
 

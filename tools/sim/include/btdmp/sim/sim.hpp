@@ -139,6 +139,7 @@ struct HostController {
   rt::ControllerCore core{};
   std::vector<rt::NodeState> nodes;
   rt::Trace<256> trace{};
+  rt::FeatureFilterStorage<rt::kMaxFeatures> filter{};
 
   rt::InitResult init(const rt::Model& model, const rt::Config& config);
   rt::StepResult step(const rt::Inputs& in, rt::Outputs& out) { return rt::step(core, in, out); }
