@@ -241,6 +241,41 @@ void make_basis(int n_basis, double alpha, double width_factor, std::vector<doub
   widths[n - 1] = widths[n - 2];
 }
 
+namespace {
+
+// The settle rows: past its demonstrated end (u > 1) a DMP that keeps playing (the controller's
+// end hold, or an action halted late) is driven by the forcing term's extrapolation, s times the
+// last bases' weights, which nothing in the segment constrains. A segment that ends in motion
+// (the condition changed mid-stroke) leaves a large forcing term there: played on, the DMP
+// carried on for about tau / alpha seconds, centimetres past its goal (docs/learning.md, "Past
+// the end of a segment"). These rows ask for no input beyond the end, u(s) = s (m(s) - (g - y0))
+// = 0, i.e. target forcing s (g - y0), over `settle` time constants of the spring (tau / sqrt(K)
+// each), at the segment's sample spacing (8 to 64 rows), each of the quietest sample's weight:
+// played past tau, the DMP is then the critically damped spring that settles at g.
+// Only where the bases and the samples resolve that span (both spacings at most half of it):
+// on a short segment (a few samples, more bases than samples) the rows cannot be met without
+// weights that swing between the samples, and there the spring is fast anyway (its time
+// constant is tau / sqrt(K): 3 ms for a 0.1 s segment), so the forcing's tail moves it little.
+template <class AddRow>
+void add_settle_rows(const FitTargets& tg, int n_basis, double alpha, const FitOptions& options,
+                     const std::vector<double>& gap, std::vector<double>& f, AddRow&& add_row) {
+  if (!(options.settle > 0) || tg.samples < 2 || n_basis < 2) return;
+  const double span = options.settle / std::sqrt(tg.k);  // in u = t / tau
+  const double sample_gap = 1.0 / static_cast<double>(tg.samples - 1);
+  const double basis_gap = 1.0 / static_cast<double>(n_basis - 1);
+  if (std::max(sample_gap, basis_gap) > 0.5 * span) return;
+  // 8 to 64 rows: a 1 kHz recording's spacing would add thousands of rows for nothing.
+  const double spacing = std::clamp(sample_gap, span / 64.0, span / 8.0);
+  const auto rows = static_cast<std::size_t>(std::ceil(span / spacing - 1e-9));
+  for (std::size_t j = 1; j <= rows; ++j) {
+    const double s = std::exp(-alpha * (1.0 + static_cast<double>(j) * spacing));
+    for (std::size_t d = 0; d < f.size(); ++d) f[d] = s * gap[d];
+    add_row(s, 1.0);
+  }
+}
+
+}  // namespace
+
 DmpParams fit_dmp(const FitTargets& tg, int n_basis, double alpha, const FitOptions& options) {
   DmpParams dmp;
   dmp.pos_dims = tg.pos_dims;
@@ -263,8 +298,8 @@ DmpParams fit_dmp(const FitTargets& tg, int n_basis, double alpha, const FitOpti
   Eigen::Index band = 0;     // the normal matrix is zero beyond this many off-diagonals
   Eigen::Index nearest = 0;  // basis nearest to the phase (largest psi)
   for (std::size_t d = 0; d < gap.size(); ++d) gap[d] = tg.goal[d] - tg.y0[d];
-  for (std::size_t k = 0; k < tg.samples; ++k) {
-    const double s = std::exp(-alpha * tg.u[k]);
+  // One least-squares row: phase s, weight wk, target forcing f (the loop fills f).
+  const auto add_row = [&](double s, double wk) {
     // q_i = h_i (s - c_i)^2 is unimodal in i for this basis (centres and spacings shrink
     // together), and its minimum moves to higher i as s decreases: walk to it from the previous
     // sample's, then widen to the bases in reach. Only those q_i are computed.
@@ -292,10 +327,7 @@ DmpParams fit_dmp(const FitTargets& tg, int n_basis, double alpha, const FitOpti
     }
     const double scale = s / sum;  // r_i = s psi_i / sum psi
     for (Eigen::Index i = lo; i <= hi; ++i) r[i] *= scale;
-    const double wk = tg.weight[k];  // weighted least squares: sum_k wk (r.w - f_k)^2
-    for (std::size_t d = 0; d < f.size(); ++d) {
-      f[d] = tg.a(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(d)) + s * gap[d];
-    }
+    // weighted least squares: sum_k wk (r.w - f_k)^2
     // Rank-one update of the band, lower triangle only (mirrored before the solve); plain loops,
     // as these blocks are too small for Eigen's dynamic-size products to pay off.
     for (Eigen::Index j = lo; j <= hi; ++j) {
@@ -305,7 +337,15 @@ DmpParams fit_dmp(const FitTargets& tg, int n_basis, double alpha, const FitOpti
       double* row = rhs.row(j).data();
       for (std::size_t d = 0; d < f.size(); ++d) row[d] += rj * f[d];
     }
+  };
+  for (std::size_t k = 0; k < tg.samples; ++k) {
+    const double s = std::exp(-alpha * tg.u[k]);
+    for (std::size_t d = 0; d < f.size(); ++d) {
+      f[d] = tg.a(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(d)) + s * gap[d];
+    }
+    add_row(s, tg.weight[k]);
   }
+  add_settle_rows(tg, n_basis, alpha, options, gap, f, add_row);
   normal.triangularView<Eigen::StrictlyUpper>() = normal.transpose();
   const double mean_diag = normal.trace() / static_cast<double>(nb);
   const double lambda = options.ridge * (mean_diag > 0 ? mean_diag : 1.0);

@@ -144,7 +144,11 @@ PositionFit fit_known_position_dmp(ReferenceDmp truth, double dt) {
     CHECK(tg.goal[d] == Approx(truth.goal[d]).margin(1e-12));
   }
   PositionFit r;
-  r.fit = fit_dmp(tg, static_cast<int>(truth.centres.size()), truth.alpha, FitOptions{});
+  // The plain least squares: the settle rows ask for no forcing past the end, which the random
+  // true weights do not have (their effect is tested on its own below).
+  FitOptions plain;
+  plain.settle = 0;
+  r.fit = fit_dmp(tg, static_cast<int>(truth.centres.size()), truth.alpha, plain);
   r.forcing = forcing_error(truth, r.fit);
   const std::size_t nb = truth.centres.size();
   for (std::size_t d = 0; d < truth.weights.size(); ++d) {
@@ -250,11 +254,108 @@ TEST_CASE("fit: a pose DMP (3-D position + orientation) reproduces a smooth moti
     seg.quaternion.row(static_cast<Eigen::Index>(k)) << q.w(), q.x(), q.y(), q.z();
   }
   const FitTargets tg = prepare_fit(seg, FitOptions{});
-  const DmpParams fit = fit_dmp(tg, 60, 3.0, FitOptions{});
+  // The plain fit (this motion ends moving, 0.08 m/s in y: the settle rows, tested below, trade
+  // a little of its end for what follows it).
+  FitOptions plain;
+  plain.settle = 0;
+  const DmpParams fit = fit_dmp(tg, 60, 3.0, plain);
   const PoseSeries roll = rollout(fit, tg.start, tg.dt, n);
   CHECK((roll.position - seg.position).cwiseAbs().maxCoeff() < 2e-4);
   // The final pose is the goal.
   CHECK((roll.position.row(static_cast<Eigen::Index>(n) - 1) -
          seg.position.row(static_cast<Eigen::Index>(n) - 1))
             .norm() < 1e-4);
+}
+
+namespace {
+
+// A segment cut out of a 3 s minimum-jerk stroke at 2.1 s (u = 0.7, still moving at 44 % of the
+// peak speed), as where a condition changes mid-motion; 3-D, sampled every 10 ms.
+PoseSeries cut_stroke() {
+  const Eigen::RowVector3d amplitude(0.2, -0.3, 0.1);
+  PoseSeries seg;
+  seg.pos_dims = 3;
+  const std::size_t n = 211;
+  seg.position.resize(static_cast<Eigen::Index>(n), 3);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = 0.01 * static_cast<double>(k), u = t / 3.0;
+    seg.t.push_back(t);
+    seg.position.row(static_cast<Eigen::Index>(k)) =
+        u * u * u * (10 - 15 * u + 6 * u * u) * amplitude;
+  }
+  return seg;
+}
+
+// Largest distance between a rollout past the end and the plain critically damped spring
+// x(t) = (x0 + (v0 + w x0) t) e^(-w t), w = sqrt(K) / tau, from the rollout's own state at tau;
+// and the largest distance from the goal past the end.
+struct PastEnd {
+  double from_spring = 0, from_goal = 0, spring_excursion = 0, in_segment = 0;
+};
+
+PastEnd played_past_end(const PoseSeries& seg, const FitTargets& tg, const DmpParams& fit) {
+  const std::size_t n = seg.size(), extra = 150;  // 1.5 s past the end
+  std::vector<StartState> states;
+  const PoseSeries roll = rollout(fit, tg.start, tg.dt, n + extra, 1, 0.0, &states);
+  PastEnd r;
+  r.in_segment =
+      (roll.position.topRows(static_cast<Eigen::Index>(n)) - seg.position).cwiseAbs().maxCoeff();
+  const double w = std::sqrt(tg.k) / tg.tau;
+  for (std::size_t d = 0; d < 3; ++d) {
+    const double g = tg.goal[d];
+    const double x0 = states[n - 1].position[d] - g, v0 = states[n - 1].velocity[d];
+    for (std::size_t j = 0; j <= extra; ++j) {
+      const double t = tg.dt * static_cast<double>(j);
+      const double spring = (x0 + (v0 + w * x0) * t) * std::exp(-w * t);
+      const double y =
+          roll.position(static_cast<Eigen::Index>(n - 1 + j), static_cast<Eigen::Index>(d)) - g;
+      r.from_spring = std::max(r.from_spring, std::abs(y - spring));
+      r.from_goal = std::max(r.from_goal, std::abs(y));
+      r.spring_excursion = std::max(r.spring_excursion, std::abs(spring));
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("fit: played past its end, a segment that ends moving settles like the plain spring") {
+  const PoseSeries seg = cut_stroke();
+  const FitTargets tg = prepare_fit(seg, FitOptions{});
+  FitOptions plain;
+  plain.settle = 0;
+  const PastEnd with_rows = played_past_end(seg, tg, fit_dmp(tg, 60, 4.0, FitOptions{}));
+  const PastEnd without = played_past_end(seg, tg, fit_dmp(tg, 60, 4.0, plain));
+  INFO("with the settle rows: " << with_rows.from_goal << " m from the goal past the end, "
+                                << with_rows.from_spring << " m from the spring (excursion "
+                                << with_rows.spring_excursion << " m), " << with_rows.in_segment
+                                << " m in the segment; without: " << without.from_goal << " m, "
+                                << without.from_spring << " m, " << without.in_segment << " m");
+  // Without the rows the forcing term's tail carries the DMP on, several times further than the
+  // spring alone would go from the same state; with them it is that spring.
+  CHECK(without.from_goal > 3.0 * without.spring_excursion);
+  // (measured: 13.3 mm past the goal without the rows, 2.9 mm with them, the spring 2.4 mm.)
+  CHECK(with_rows.from_spring < 0.3 * with_rows.spring_excursion);
+  CHECK(with_rows.from_goal < 1.5 * with_rows.spring_excursion);
+  CHECK(with_rows.from_goal < without.from_goal / 3.0);
+  // What the rows cost inside the segment (0.22 mm measured, 0.04 mm without) on a 0.37 m stroke.
+  CHECK(with_rows.in_segment < 1e-3);
+  CHECK(without.in_segment < 1e-4);
+}
+
+TEST_CASE("fit: the settle rows leave a segment alone whose samples or bases cannot resolve them") {
+  // 4 samples with 10 bases (a 0.1 s segment between two camera frames' condition changes):
+  // the rows would need weights that swing between the samples, so the fit is the plain one.
+  PoseSeries seg = cut_stroke();
+  seg = seg.slice(100, 103);
+  const FitTargets tg = prepare_fit(seg, FitOptions{});
+  FitOptions plain;
+  plain.settle = 0;
+  CHECK(fit_dmp(tg, 10, 3.0, FitOptions{}).weights == fit_dmp(tg, 10, 3.0, plain).weights);
+  // A long segment with 10 bases: its basis spacing (1/9 in u) is more than half the rows' span
+  // (4 / sqrt(1000) = 0.126), so it too is left alone; with 40 bases it is not.
+  const PoseSeries whole = cut_stroke();
+  const FitTargets tw = prepare_fit(whole, FitOptions{});
+  CHECK(fit_dmp(tw, 10, 3.0, FitOptions{}).weights == fit_dmp(tw, 10, 3.0, plain).weights);
+  CHECK(fit_dmp(tw, 40, 3.0, FitOptions{}).weights != fit_dmp(tw, 40, 3.0, plain).weights);
 }

@@ -50,6 +50,10 @@ struct FitOptions {
   double ridge = 1e-8;        // ridge lambda, relative to the mean diagonal of the normal matrix
   double width_factor = 1.0;  // h_i = width_factor / (c_i - c_{i+1})^2
   int derivative_half_window = 2;  // local quadratic over 2h+1 samples for dy/dt and d2y/dt2
+  // Past the segment's end the forcing is fitted to vanish over this many time constants of the
+  // spring (tau / sqrt(K) each), so that a DMP played on settles at its goal like the plain
+  // spring instead of extrapolating the last weights; 0 = off (docs/learning.md).
+  double settle = 4.0;
 };
 
 // Everything about a segment that does not depend on (N, alpha): computed once per segment and
