@@ -15,7 +15,11 @@ find_program(CMAKE_SIZE arm-none-eabi-size)
 set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 
 set(btdmp_m4_cpu "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16")
-set(CMAKE_C_FLAGS_INIT "${btdmp_m4_cpu} --specs=picolibc.specs -ffunction-sections -fdata-sections")
+# picolibc's release build: its default build prefers size, so memset, memcpy and memcmp are byte
+# loops (4 instructions a byte: clearing the 276-byte safety state at the first cycle cost about
+# 1,100 instructions); the release build's are word-wise (docs/porting.md).
+set(CMAKE_C_FLAGS_INIT
+    "${btdmp_m4_cpu} --specs=picolibc.specs --picolibc-buildtype=release -ffunction-sections -fdata-sections")
 set(CMAKE_CXX_FLAGS_INIT
     "${CMAKE_C_FLAGS_INIT} -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-use-cxa-atexit")
 set(CMAKE_ASM_FLAGS_INIT "${btdmp_m4_cpu}")
