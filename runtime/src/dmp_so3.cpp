@@ -15,98 +15,89 @@ namespace {
 // Functions of theta = |e| that the exponential map and the right Jacobian need (see §Orientation):
 //   J_r(e) x = (sin t / t) x - a (e x x) + b (e . x) e,  a = (1 - cos t) / t^2, b = (t - sin t) /
 //   t^3,
-// with a_t = a'(t) / t and b_t = b'(t) / t for its time derivative, and cos(t/2), sin(t/2) / t for
-// exp(-e/2). Below t = 1 the cancelling ones come from Taylor series in t^2 (first omitted term
-// < 2e-16 relative), above it from sin/cos of t/2.
+// with a_t = a'(t) / t and b_t = b'(t) / t for its time derivative (theta_rates: only the angular
+// acceleration needs them), and cos(t/2), sin(t/2) / t for exp(-e/2). Below t = 1 the cancelling
+// ones come from Taylor series in t^2 (first omitted term < 2e-16 relative), above it from
+// sin(t/2) / t and cos(t/2) (so3::detail::half_angle: polynomials up to t = 3.5, libm beyond).
 struct ThetaFunctions {
   real cos_half;
   real sin_half_over;
   real sinc;  // sin t / t
   real a;
   real b;
-  real a_t;
-  real b_t;
+  real inv2;  // 1 / t^2 (t >= 1 only)
 };
 
-// Horner evaluation of sum_k coef[k] x^k, unrolled at compile time (-O2 keeps loops rolled).
-template <std::size_t K, std::size_t N>
-real horner(const real (&coef)[N], real x) {
-  if constexpr (K + 1 == N) {
-    return coef[K];
-  } else {
-    return coef[K] + x * horner<K + 1>(coef, x);
-  }
-}
+using so3::detail::poly;
 
-template <std::size_t N>
-real poly(const real (&coef)[N], real x) {
-  return horner<0>(coef, x);
-}
+// sin(t/2)/t = sum_k (-1)^k t^2k / (2^(2k+1) (2k+1)!)
+constexpr real kSinHalfOver[] = {real(1.0 / 2),
+                                 real(-1.0 / 48),
+                                 real(1.0 / 3840),
+                                 real(-1.0 / 645120),
+                                 real(1.0 / 185794560),
+                                 real(-1.0 / 81749606400.0),
+                                 real(1.0 / 51011754393600.0),
+                                 real(-1.0 / 42849873690624000.0)};
+// b = sum_k (-1)^k t^2k / (2k+3)!
+constexpr real kB[] = {real(1.0 / 6),
+                       real(-1.0 / 120),
+                       real(1.0 / 5040),
+                       real(-1.0 / 362880),
+                       real(1.0 / 39916800),
+                       real(-1.0 / 6227020800.0),
+                       real(1.0 / 1307674368000.0),
+                       real(-1.0 / 355687428096000.0)};
+// a_t = sum_{k>=1} (-1)^k 2k t^(2k-2) / (2k+2)!, b_t likewise with (2k+3)!.
+constexpr real kAt[] = {real(-2.0 / 24),
+                        real(4.0 / 720),
+                        real(-6.0 / 40320),
+                        real(8.0 / 3628800),
+                        real(-10.0 / 479001600),
+                        real(12.0 / 87178291200.0),
+                        real(-14.0 / 20922789888000.0),
+                        real(16.0 / 6402373705728000.0)};
+constexpr real kBt[] = {real(-2.0 / 120),
+                        real(4.0 / 5040),
+                        real(-6.0 / 362880),
+                        real(8.0 / 39916800),
+                        real(-10.0 / 6227020800.0),
+                        real(12.0 / 1307674368000.0),
+                        real(-14.0 / 355687428096000.0),
+                        real(16.0 / 121645100408832000.0)};
 
 ThetaFunctions theta_functions(real theta2) {
   ThetaFunctions f{};
   if (theta2 < kOne) {
-    // sin(t/2)/t = sum_k (-1)^k t^2k / (2^(2k+1) (2k+1)!)
-    static constexpr real kSinHalfOver[] = {real(1.0 / 2),
-                                            real(-1.0 / 48),
-                                            real(1.0 / 3840),
-                                            real(-1.0 / 645120),
-                                            real(1.0 / 185794560),
-                                            real(-1.0 / 81749606400.0),
-                                            real(1.0 / 51011754393600.0),
-                                            real(-1.0 / 42849873690624000.0)};
-    // b = sum_k (-1)^k t^2k / (2k+3)!
-    static constexpr real kB[] = {real(1.0 / 6),
-                                  real(-1.0 / 120),
-                                  real(1.0 / 5040),
-                                  real(-1.0 / 362880),
-                                  real(1.0 / 39916800),
-                                  real(-1.0 / 6227020800.0),
-                                  real(1.0 / 1307674368000.0),
-                                  real(-1.0 / 355687428096000.0)};
-    // a_t = sum_{k>=1} (-1)^k 2k t^(2k-2) / (2k+2)!, b_t likewise with (2k+3)!.
-    static constexpr real kAt[] = {real(-2.0 / 24),
-                                   real(4.0 / 720),
-                                   real(-6.0 / 40320),
-                                   real(8.0 / 3628800),
-                                   real(-10.0 / 479001600),
-                                   real(12.0 / 87178291200.0),
-                                   real(-14.0 / 20922789888000.0),
-                                   real(16.0 / 6402373705728000.0)};
-    static constexpr real kBt[] = {real(-2.0 / 120),
-                                   real(4.0 / 5040),
-                                   real(-6.0 / 362880),
-                                   real(8.0 / 39916800),
-                                   real(-10.0 / 6227020800.0),
-                                   real(12.0 / 1307674368000.0),
-                                   real(-14.0 / 355687428096000.0),
-                                   real(16.0 / 121645100408832000.0)};
     f.sin_half_over = poly(kSinHalfOver, theta2);
     const real sin_half2 = theta2 * f.sin_half_over * f.sin_half_over;
     f.cos_half = std::sqrt(kOne - sin_half2);  // >= cos(1/2): no loss of precision
     f.sinc = real(2) * f.sin_half_over * f.cos_half;
     f.a = real(2) * f.sin_half_over * f.sin_half_over;
     f.b = poly(kB, theta2);
-    f.a_t = poly(kAt, theta2);
-    f.b_t = poly(kBt, theta2);
     return f;
   }
-  const real theta = std::sqrt(theta2);
-  const real inv = kOne / theta;
-  const real inv2 = inv * inv;
-  const real sh = std::sin(kHalf * theta);
-  const real ch = std::cos(kHalf * theta);
-  f.cos_half = ch;
-  f.sin_half_over = sh * inv;
-  f.sinc = real(2) * sh * ch * inv;
+  so3::detail::half_angle(theta2, f.sin_half_over, f.cos_half);
+  f.inv2 = kOne / theta2;
+  f.sinc = real(2) * f.sin_half_over * f.cos_half;
   f.a = real(2) * f.sin_half_over * f.sin_half_over;
-  f.b = (kOne - f.sinc) * inv2;
-  f.a_t = (f.sinc - real(2) * f.a) * inv2;
-  f.b_t = (f.a - real(3) * f.b) * inv2;
+  f.b = (kOne - f.sinc) * f.inv2;
   return f;
 }
 
-// de/dt = -J_r(e)^-1 omega, J_r^-1 = I + [e]x / 2 + c [e]x^2, c = 1/t^2 - cot(t/2) / (2 t).
+// a_t and b_t of theta_functions(theta2) = f.
+void theta_rates(const ThetaFunctions& f, real theta2, real& a_t, real& b_t) {
+  if (theta2 < kOne) {
+    a_t = poly(kAt, theta2);
+    b_t = poly(kBt, theta2);
+    return;
+  }
+  a_t = (f.sinc - real(2) * f.a) * f.inv2;
+  b_t = (f.a - real(3) * f.b) * f.inv2;
+}
+
+// de/dt = -J_r(e)^-1 omega, J_r^-1 = I + [e]x / 2 + c [e]x^2, c = 1/t^2 - cot(t/2) / (2 t)
+// = (2 sin(t/2)/t - cos(t/2)) / (2 t^2 sin(t/2)/t).
 void omega_to_edot(const real e[3], const real omega[3], real edot[3]) {
   const real theta2 = dot3(e, e);
   real c = 0;
@@ -114,8 +105,10 @@ void omega_to_edot(const real e[3], const real omega[3], real edot[3]) {
     c = real(1.0 / 12) +
         theta2 * (real(1.0 / 720) + theta2 * (real(1.0 / 30240) + theta2 * real(1.0 / 1209600)));
   } else {
-    const real theta = std::sqrt(theta2);
-    c = kOne / theta2 - std::cos(kHalf * theta) / (real(2) * theta * std::sin(kHalf * theta));
+    real sho;
+    real ch;
+    so3::detail::half_angle(theta2, sho, ch);
+    c = (real(2) * sho - ch) / (real(2) * sho * theta2);
   }
   real ex_w[3];
   real ex_ex_w[3];
@@ -157,13 +150,20 @@ DmpError start_orientation(DmpState& st, const DmpSpec& spec, const real* goal_q
 
 namespace {
 
-// e, de/dt, d2e/dt2 of the orientation dims.
-void orientation_derivatives(const DmpState& st, real e[3], real ed[3], real edd[3]) {
-  const real inv_tau2 = st.inv_tau * st.inv_tau;
+// e and de/dt of the orientation dims.
+void orientation_state(const DmpState& st, real e[3], real ed[3]) {
   for (int i = 0; i < 3; ++i) {
     const DmpDim& dim = st.dims[st.spec->pos_dims + i];
     e[i] = dim.y;
     ed[i] = dim.z * st.inv_tau;
+  }
+}
+
+// d2e/dt2 of the orientation dims (only the angular acceleration needs it).
+void orientation_acceleration(const DmpState& st, real edd[3]) {
+  const real inv_tau2 = st.inv_tau * st.inv_tau;
+  for (int i = 0; i < 3; ++i) {
+    const DmpDim& dim = st.dims[st.spec->pos_dims + i];
     edd[i] = (st.k * (dim.u_prev - dim.x) - st.d * dim.z) * inv_tau2;
   }
 }
@@ -173,9 +173,9 @@ void orientation_derivatives(const DmpState& st, real e[3], real ed[3], real edd
 void read_orientation(const DmpState& st, const DmpOutput& out) {
   real e[3];
   real ed[3];
-  real edd[3];
-  orientation_derivatives(st, e, ed, edd);
-  const ThetaFunctions f = theta_functions(dot3(e, e));
+  orientation_state(st, e, ed);
+  const real theta2 = dot3(e, e);
+  const ThetaFunctions f = theta_functions(theta2);
   if (out.quaternion != nullptr) {
     // q = exp(-e/2) q_goal
     const real exp_err[4] = {f.cos_half, -f.sin_half_over * e[0], -f.sin_half_over * e[1],
@@ -198,10 +198,15 @@ void read_orientation(const DmpState& st, const DmpOutput& out) {
   if (out.angular_acceleration != nullptr) {
     // domega/dt = -(J_r e'' + (dJ_r/dt) e'); expanding e x (e x v) = e (e.v) - t^2 v gives
     // (dJ_r/dt) e' = -a_t (e.e') (e x e') + (b_t (e.e')^2 + b |e'|^2) e - (a - 2b) (e.e') e'.
+    real edd[3];
+    orientation_acceleration(st, edd);
+    real a_t;
+    real b_t;
+    theta_rates(f, theta2, a_t, b_t);
     real d1[3];
     cross(e, edd, d1);  // e x e''
-    const real ce = f.b * dot3(e, edd) + f.b_t * ee * ee + f.b * dot3(ed, ed);
-    const real cc1 = f.a_t * ee;
+    const real ce = f.b * dot3(e, edd) + b_t * ee * ee + f.b * dot3(ed, ed);
+    const real cc1 = a_t * ee;
     const real ced = (f.a - real(2) * f.b) * ee;
     for (int i = 0; i < 3; ++i) {
       out.angular_acceleration[i] =
