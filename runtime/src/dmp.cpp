@@ -112,10 +112,11 @@ bool prepared_for(const DmpConstants* p, const DmpSpec& spec, real tau_scale, re
   return p != nullptr && p->spec == &spec && p->tau_scale == tau_scale && p->dt == dt;
 }
 
-// start_constants() from dmp_prepare()'s copy: the same values, bit for bit.
+// start_constants() from dmp_prepare()'s copy: the same values, bit for bit. Every field is
+// assigned (q_goal by dmp_start) rather than the state zeroed first: zeroing is a 31-word store
+// loop (a memset call on the M4) for fields written again at once.
 real copy_constants(DmpState& st, DmpDim* dims, const DmpSpec& spec, const real* params,
                     const DmpConstants& p) {
-  st = DmpState{};
   st.spec = &spec;
   st.params = params;
   st.dims = dims;
@@ -129,6 +130,8 @@ real copy_constants(DmpState& st, DmpDim* dims, const DmpSpec& spec, const real*
   st.widths = st.centres + spec.n_basis;
   st.weights = params + spec.weight_offset;
   st.s = kOne;
+  st.t = 0;
+  st.steps = 0;
   copy_start_fields(st, p);
   for (std::uint8_t i = 0; i < st.dim_count; ++i) dims[i].acc = p.acc[i];
   st.prepared = &p;
@@ -190,7 +193,8 @@ DmpError dmp_start(DmpState& st, DmpDim* dims, std::uint8_t dim_capacity, const 
       return e;
     }
   } else {
-    st.q_goal[0] = kOne;
+    st.q_goal[0] = kOne;  // the identity: no orientation
+    st.q_goal[1] = st.q_goal[2] = st.q_goal[3] = 0;
   }
   for (std::uint8_t i = 0; i < st.dim_count; ++i) {
     dims[i].start_offset = dims[i].y0 - dims[i].goal;
