@@ -58,12 +58,12 @@ inline real basis_q(real s, real c, real h) {
   return h * d * d;
 }
 
-// dims[d].acc (+)= sum_j w_d[j] psi[j] for six dimensions (a 3-D position and the orientation,
-// the common pose) in one pass: each psi is loaded once and the loop overhead paid once, not
+// dims[d].acc = sum_j w_d[j] psi[j] for six dimensions (a 3-D position and the orientation, the
+// common pose) in one pass, for windows of one chunk (the chunked path of wide layouts keeps the
+// general loop: the M4's flash): each psi is loaded once and the loop overhead paid once, not
 // twice as in two passes of three (accumulate 767 -> 693 instructions on the learned scoop
 // model, callgrind). Each sum adds in the same order as the general loop: the results are the
 // same bit for bit.
-template <bool kAdd>
 inline void dots6(DmpDim* dims, const real* w, std::uint32_t stride, const real* psi,
                   std::uint32_t count) {
   const real* w1 = w + stride;
@@ -81,17 +81,13 @@ inline void dots6(DmpDim* dims, const real* w, std::uint32_t stride, const real*
     a[4] += w4[j] * p;
     a[5] += w5[j] * p;
   }
-  for (int d = 0; d < 6; ++d) dims[d].acc = kAdd ? dims[d].acc + a[d] : a[d];
+  for (int d = 0; d < 6; ++d) dims[d].acc = a[d];
 }
 
 // dims[d].acc (+)= sum_j w_d[j] psi[j] for every dimension; three dimensions share each psi load.
 template <bool kAdd>
 inline void dots(DmpDim* dims, std::uint8_t dim_count, const real* w, std::uint32_t stride,
                  const real* psi, std::uint32_t count) {
-  if (dim_count == 6) {
-    dots6<kAdd>(dims, w, stride, psi, count);
-    return;
-  }
   std::uint8_t d = 0;
   for (; d + 3 <= dim_count; d = static_cast<std::uint8_t>(d + 3), w += std::size_t{3} * stride) {
     const real* w1 = w + stride;
@@ -152,7 +148,11 @@ inline real accumulate(DmpState& st, real s) {
       q_min = buf[j] < q_min ? buf[j] : q_min;
     }
     const real sum = relative_gaussians(buf, count, q_min);
-    dots<false>(st.dims, st.dim_count, w, n, buf, count);
+    if (st.dim_count == 6) {
+      dots6(st.dims, w, n, buf, count);
+    } else {
+      dots<false>(st.dims, st.dim_count, w, n, buf, count);
+    }
     return kOne / sum;
   }
   for (std::uint8_t d = 0; d < st.dim_count; ++d) {

@@ -93,9 +93,11 @@ struct Poly<float> {
 //                         4 (atan(t) / t) / (n + w);
 //   phi > pi/4:           phi = pi/2 - 2 atan(t'), t' = w / (n + s) <= sqrt 2 - 1.
 // Independent of n, as atan2 is. Relative error (tests/runtime/test_so3.cpp, against long
-// double atan2 over the whole range): 4.4e-16 double, 2.4e-7 float.
+// double atan2 over the whole range): 5.0e-16 double, 2.4e-7 float.
+// Out of line, as half_angle: inlined into every caller (start, read, the safety monitor's log
+// error and turn) they cost the M4 several hundred bytes of flash for a call's few instructions.
 template <class T>
-T log_scale(T w, T s2) {
+[[gnu::noinline]] T log_scale(T w, T s2) {
   if constexpr (!kHasPoly<T>) {
     const T s = std::sqrt(s2);
     return s > T(0) ? T(2) * std::atan2(s, w) / s : T(2) / w;
@@ -114,7 +116,7 @@ T log_scale(T w, T s2) {
 
 // sin(t / 2) / t and cos(t / 2) of t = sqrt(x): the polynomials up to t = 3.5, libm beyond.
 template <class T>
-void half_angle(T x, T& sin_half_over, T& cos_half) {
+[[gnu::noinline]] void half_angle(T x, T& sin_half_over, T& cos_half) {
   if constexpr (kHasPoly<T>) {
     if (x <= T(kHalfAngleMax)) {
       sin_half_over = poly(Poly<T>::sin_half_over, x);
@@ -159,11 +161,9 @@ bool normalised(const T* q, T* out) {
     return false;
   }
   const T inv = T(1) / n;
-  // Written out: -O2 keeps the loop rolled (6 instructions a component instead of 3).
-  out[0] = q[0] * inv;
-  out[1] = q[1] * inv;
-  out[2] = q[2] * inv;
-  out[3] = q[3] * inv;
+  for (int i = 0; i < 4; ++i) {
+    out[i] = q[i] * inv;
+  }
   return true;
 }
 
