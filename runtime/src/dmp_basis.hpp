@@ -59,11 +59,10 @@ inline real basis_q(real s, real c, real h) {
 }
 
 // dims[d].acc = sum_j w_d[j] psi[j] for six dimensions (a 3-D position and the orientation, the
-// common pose) in one pass, for windows of one chunk (the chunked path of wide layouts keeps the
-// general loop: the M4's flash): each psi is loaded once and the loop overhead paid once, not
-// twice as in two passes of three (accumulate 767 -> 693 instructions on the learned scoop
-// model, callgrind). Each sum adds in the same order as the general loop: the results are the
-// same bit for bit.
+// common pose) in one pass over a window of one chunk: each psi is loaded once and the loop
+// overhead paid once, not twice as in two passes of three (accumulate 767 -> 685 instructions on
+// the learned scoop model, callgrind). Each sum adds in the same order as the general loop: the
+// results are the same bit for bit.
 inline void dots6(DmpDim* dims, const real* w, std::uint32_t stride, const real* psi,
                   std::uint32_t count) {
   const real* w1 = w + stride;
@@ -84,8 +83,7 @@ inline void dots6(DmpDim* dims, const real* w, std::uint32_t stride, const real*
   for (int d = 0; d < 6; ++d) dims[d].acc = a[d];
 }
 
-// dims[d].acc (+)= sum_j w_d[j] psi[j] for every dimension; three dimensions share each psi load.
-template <bool kAdd>
+// dims[d].acc += sum_j w_d[j] psi[j] for every dimension; three dimensions share each psi load.
 inline void dots(DmpDim* dims, std::uint8_t dim_count, const real* w, std::uint32_t stride,
                  const real* psi, std::uint32_t count) {
   std::uint8_t d = 0;
@@ -101,16 +99,16 @@ inline void dots(DmpDim* dims, std::uint8_t dim_count, const real* w, std::uint3
       a1 += w1[j] * p;
       a2 += w2[j] * p;
     }
-    dims[d].acc = kAdd ? dims[d].acc + a0 : a0;
-    dims[d + 1].acc = kAdd ? dims[d + 1].acc + a1 : a1;
-    dims[d + 2].acc = kAdd ? dims[d + 2].acc + a2 : a2;
+    dims[d].acc += a0;
+    dims[d + 1].acc += a1;
+    dims[d + 2].acc += a2;
   }
   for (; d < dim_count; ++d, w += stride) {
     real a = 0;
     for (std::uint32_t j = 0; j < count; ++j) {
       a += w[j] * psi[j];
     }
-    dims[d].acc = kAdd ? dims[d].acc + a : a;
+    dims[d].acc += a;
   }
 }
 
@@ -131,7 +129,9 @@ inline real relative_gaussians(real* buf, std::uint32_t count, real q_min) {
 // psi~_i = exp(q_min - q_i), q_i = h_i (s - c_i)^2: each Gaussian relative to the largest one in
 // reach, so the ratio never underflows and the sum is >= 1. Bases with q_i - q_min > cutoff count
 // as zero. A window longer than one chunk (wide layouts, see dmp_window_bound) is handled chunk by
-// chunk, recomputing q.
+// chunk, recomputing q beyond the first chunk. Six dimensions in one chunk take dots6; every
+// other case shares one chunk loop that adds to zeroed sums (0 + a is a), so the M4 holds two
+// copies of the exponentials and dot products, not three (flash).
 inline real accumulate(DmpState& st, real s) {
   constexpr std::uint32_t kChunk = 32;
   const std::uint32_t lo = st.basis_lo;
@@ -142,34 +142,31 @@ inline real accumulate(DmpState& st, real s) {
   const std::uint32_t n = st.spec->n_basis;
   real buf[kChunk];
   real q_min = basis_q(s, c[0], h[0]);
-  if (count <= kChunk) {
-    for (std::uint32_t j = 0; j < count; ++j) {
-      buf[j] = basis_q(s, c[j], h[j]);
-      q_min = buf[j] < q_min ? buf[j] : q_min;
-    }
+  const std::uint32_t first_chunk = count < kChunk ? count : kChunk;
+  for (std::uint32_t j = 0; j < first_chunk; ++j) {
+    buf[j] = basis_q(s, c[j], h[j]);
+    q_min = buf[j] < q_min ? buf[j] : q_min;
+  }
+  for (std::uint32_t j = kChunk; j < count; ++j) {
+    const real q = basis_q(s, c[j], h[j]);
+    q_min = q < q_min ? q : q_min;
+  }
+  if (count <= kChunk && st.dim_count == 6) {
     const real sum = relative_gaussians(buf, count, q_min);
-    if (st.dim_count == 6) {
-      dots6(st.dims, w, n, buf, count);
-    } else {
-      dots<false>(st.dims, st.dim_count, w, n, buf, count);
-    }
+    dots6(st.dims, w, n, buf, count);
     return kOne / sum;
   }
   for (std::uint8_t d = 0; d < st.dim_count; ++d) {
     st.dims[d].acc = 0;
   }
-  for (std::uint32_t j = 1; j < count; ++j) {
-    const real q = basis_q(s, c[j], h[j]);
-    q_min = q < q_min ? q : q_min;
-  }
   real sum = 0;
   for (std::uint32_t first = 0; first < count; first += kChunk) {
     const std::uint32_t m = count - first < kChunk ? count - first : kChunk;
-    for (std::uint32_t j = 0; j < m; ++j) {
+    for (std::uint32_t j = 0; first > 0 && j < m; ++j) {
       buf[j] = basis_q(s, c[first + j], h[first + j]);
     }
     sum += relative_gaussians(buf, m, q_min);
-    dots<true>(st.dims, st.dim_count, w + first, n, buf, m);
+    dots(st.dims, st.dim_count, w + first, n, buf, m);
   }
   return kOne / sum;
 }
