@@ -17,8 +17,8 @@ namespace {
 //   t^3,
 // with a_t = a'(t) / t and b_t = b'(t) / t for its time derivative (theta_rates: only the angular
 // acceleration needs them), and cos(t/2), sin(t/2) / t for exp(-e/2). Below t = 1 the cancelling
-// ones come from Taylor series in t^2 (first omitted term < 2e-16 relative), above it from
-// sin(t/2) / t and cos(t/2) (so3::detail::half_angle: polynomials up to t = 3.5, libm beyond).
+// ones come from Taylor series in t^2 (kTerms below), above it from sin(t/2) / t and cos(t/2)
+// (so3::detail::half_angle: polynomials up to t = 3.5, libm beyond).
 struct ThetaFunctions {
   real cos_half;
   real sin_half_over;
@@ -29,6 +29,21 @@ struct ThetaFunctions {
 };
 
 using so3::detail::poly;
+
+// The first M terms of a Horner polynomial (float needs fewer of the Taylor series' terms).
+template <std::size_t M, std::size_t K = 0, std::size_t N>
+real poly_first(const real (&coef)[N], real x) {
+  static_assert(M <= N, "more terms than coefficients");
+  if constexpr (K + 1 == M) {
+    return coef[K];
+  } else {
+    return coef[K] + x * poly_first<M, K + 1>(coef, x);
+  }
+}
+
+// Taylor terms of the t < 1 branch: 8 in double (first omitted term < 2e-16 relative), 5 in
+// float (truncation at most 1.8e-9 relative, against float's 6e-8 ulp; computed over t^2 < 1).
+constexpr std::size_t kTerms = sizeof(real) == sizeof(float) ? 5 : 8;
 
 // sin(t/2)/t = sum_k (-1)^k t^2k / (2^(2k+1) (2k+1)!)
 constexpr real kSinHalfOver[] = {real(1.0 / 2),
@@ -69,12 +84,12 @@ constexpr real kBt[] = {real(-2.0 / 120),
 ThetaFunctions theta_functions(real theta2) {
   ThetaFunctions f{};
   if (theta2 < kOne) {
-    f.sin_half_over = poly(kSinHalfOver, theta2);
+    f.sin_half_over = poly_first<kTerms>(kSinHalfOver, theta2);
     const real sin_half2 = theta2 * f.sin_half_over * f.sin_half_over;
     f.cos_half = std::sqrt(kOne - sin_half2);  // >= cos(1/2): no loss of precision
     f.sinc = real(2) * f.sin_half_over * f.cos_half;
     f.a = real(2) * f.sin_half_over * f.sin_half_over;
-    f.b = poly(kB, theta2);
+    f.b = poly_first<kTerms>(kB, theta2);
     return f;
   }
   so3::detail::half_angle(theta2, f.sin_half_over, f.cos_half);
@@ -88,8 +103,8 @@ ThetaFunctions theta_functions(real theta2) {
 // a_t and b_t of theta_functions(theta2) = f.
 void theta_rates(const ThetaFunctions& f, real theta2, real& a_t, real& b_t) {
   if (theta2 < kOne) {
-    a_t = poly(kAt, theta2);
-    b_t = poly(kBt, theta2);
+    a_t = poly_first<kTerms>(kAt, theta2);
+    b_t = poly_first<kTerms>(kBt, theta2);
     return;
   }
   a_t = (f.sinc - real(2) * f.a) * f.inv2;
