@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "dmp_basis.hpp"
 #include "dmp_exp.hpp"
@@ -14,8 +15,9 @@ namespace {
 
 using detail::kOne;
 
+// v > 0 and finite (false for NaN): two compares, no isfinite.
 bool finite_positive(real v) {
-  return std::isfinite(v) && v > 0;
+  return v > 0 && v <= std::numeric_limits<real>::max();
 }
 
 DmpError check_start(const DmpSpec& spec, const real* params, const DmpStart& start, real dt,

@@ -93,7 +93,7 @@ struct Poly<float> {
 //                         4 (atan(t) / t) / (n + w);
 //   phi > pi/4:           phi = pi/2 - 2 atan(t'), t' = w / (n + s) <= sqrt 2 - 1.
 // Independent of n, as atan2 is. Relative error (tests/runtime/test_so3.cpp, against long
-// double atan2 over the whole range): 5.0e-16 double, 2.4e-7 float.
+// double atan2 over the whole range): 5.2e-16 (2.4 ulp) double, 2.9e-7 (2.4 ulp) float.
 // Out of line, as half_angle: inlined into every caller (start, read, the safety monitor's log
 // error and turn) they cost the M4 several hundred bytes of flash for a call's few instructions.
 template <class T>
@@ -102,15 +102,26 @@ template <class T>
     const T s = std::sqrt(s2);
     return s > T(0) ? T(2) * std::atan2(s, w) / s : T(2) / w;
   } else {
+    // Both branches are (a + b P(x)) c, so the polynomial is evaluated (and held in flash) once.
     const T n = std::sqrt(s2 + w * w);
+    T x;
+    T a;
+    T b;
+    T c;
     if (s2 <= w * w) {
-      const T inv = T(1) / (n + w);
-      return T(4) * inv * poly(Poly<T>::atan_over, s2 * inv * inv);
+      c = T(1) / (n + w);
+      x = s2 * c * c;
+      a = T(0);
+      b = T(4);
+    } else {
+      const T s = std::sqrt(s2);
+      const T t = w / (n + s);
+      x = t * t;
+      a = T(3.14159265358979323846);
+      b = T(-4) * t;
+      c = T(1) / s;
     }
-    const T s = std::sqrt(s2);
-    const T t = w / (n + s);
-    constexpr T kPi = T(3.14159265358979323846);
-    return (kPi - T(4) * t * poly(Poly<T>::atan_over, t * t)) / s;
+    return (a + b * poly(Poly<T>::atan_over, x)) * c;
   }
 }
 
