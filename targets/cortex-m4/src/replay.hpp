@@ -7,8 +7,9 @@ namespace btdmp::fw {
 
 struct ReplayCycle {
   std::uint64_t now_us, stamp_us;
-  float position[3], quaternion[4], features[16];
-  float expected[3];  // the host (double) build's commanded position in this cycle
+  float position[3], quaternion[4], features[8];
+  // The host (double) build's command in this cycle: position and orientation (w, x, y, z).
+  float expected[3], expected_quaternion[4];
 };
 struct ReplayEpisode {
   const ReplayCycle* cycles;

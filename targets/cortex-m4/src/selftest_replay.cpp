@@ -2,8 +2,9 @@
 // simulator recorded (tools/size-report: learned_cycle_driver record, tools/replay_to_cpp), one
 // rt::step per recorded cycle, with the controller configuration of the recording. It reports
 // the cycle meter's worst and median, the stack high-water mark, and the largest difference
-// between the float command on the M4F and the host double build's command (in nanometres).
-// Exit code 0 when every episode ran without a fault and that difference stays within 1e-5 m.
+// between the float command on the M4F and the host double build's command (position in
+// nanometres, orientation in nanoradians). Exit code 0 when every episode ran without a fault and
+// the differences stay within 1e-5 m and 1e-5 rad.
 #include <cmath>
 
 #include "btdmp/rt/controller.hpp"
@@ -41,14 +42,30 @@ rt::Config config_of(const fw::ReplayConfig& r) {
   return c;
 }
 
-// Replays one episode; returns the largest command difference in nanometres, or -1 on a fault.
-std::int32_t replay(const fw::ReplayEpisode& episode) {
+// Rotation angle between two unit quaternions, from the vector part of conj(b) (x) a: it is
+// sin(angle / 2), which float resolves near 0 (a dot product's cos does not).
+rt::real angle_between(const rt::real* a, const float* b) {
+  const rt::real x = b[0] * a[1] - b[1] * a[0] - b[2] * a[3] + b[3] * a[2];
+  const rt::real y = b[0] * a[2] + b[1] * a[3] - b[2] * a[0] - b[3] * a[1];
+  const rt::real z = b[0] * a[3] - b[1] * a[2] + b[2] * a[1] - b[3] * a[0];
+  const rt::real s = std::sqrt(x * x + y * y + z * z);
+  return rt::real(2) * std::asin(s < rt::real(1) ? s : rt::real(1));
+}
+
+struct Difference {
+  std::int32_t nm = -1;    // largest position difference, nanometres (-1: a fault)
+  std::int32_t nrad = -1;  // largest orientation difference, nanoradians
+};
+
+// Replays one episode; returns the largest command differences.
+Difference replay(const fw::ReplayEpisode& episode) {
   const rt::Storage storage{nodes,        fw_capacity.nodes, fw::trace_log<fw_capacity.trace>(),
                             nullptr,      nullptr,           0,
                             filter.view()};
   if (!rt::init(core, fw_model(), fw_capacity, config_of(fw::kReplayConfig), storage).ok())
-    return -1;
+    return {};
   rt::real worst = 0;
+  rt::real worst_angle = 0;
   for (std::uint32_t k = 0; k < episode.count; ++k) {
     const fw::ReplayCycle& c = episode.cycles[k];
     rt::Inputs in{};
@@ -56,16 +73,18 @@ std::int32_t replay(const fw::ReplayEpisode& episode) {
     in.stamp_us = c.stamp_us;
     for (int i = 0; i < 3; ++i) in.position[i] = c.position[i];
     for (int i = 0; i < 4; ++i) in.quaternion[i] = c.quaternion[i];
-    for (int i = 0; i < 16; ++i) in.features[i] = c.features[i];
+    for (int i = 0; i < 8; ++i) in.features[i] = c.features[i];
     rt::Outputs out{};
     fw::meter::begin();
     rt::step(core, in, out);
     fw::meter::end();
-    if (out.fault != rt::Fault::None) return -1;
+    if (out.fault != rt::Fault::None) return {};
     for (int i = 0; i < 3; ++i)
       worst = std::fmax(worst, std::fabs(out.position[i] - c.expected[i]));
+    worst_angle = std::fmax(worst_angle, angle_between(out.quaternion, c.expected_quaternion));
   }
-  return static_cast<std::int32_t>(worst * rt::real(1e9));
+  return {static_cast<std::int32_t>(worst * rt::real(1e9)),
+          static_cast<std::int32_t>(worst_angle * rt::real(1e9))};
 }
 
 }  // namespace
@@ -90,9 +109,11 @@ int main() {
   fw::meter::end();
   bool ok = true;
   for (unsigned e = 0; e < fw::kReplayEpisodeCount; ++e) {
-    const std::int32_t nm = replay(fw::kReplayEpisodes[e]);
-    sh::write_line("episode_max_command_difference_nm", nm);
-    ok &= nm >= 0 && nm <= 10'000;  // the bound, 1e-5 m, against the double build
+    const Difference d = replay(fw::kReplayEpisodes[e]);
+    sh::write_line("episode_max_command_difference_nm", d.nm);
+    sh::write_line("episode_max_angle_difference_nrad", d.nrad);
+    // The bounds, 1e-5 m and 1e-5 rad, against the double build.
+    ok &= d.nm >= 0 && d.nm <= 10'000 && d.nrad >= 0 && d.nrad <= 10'000;
   }
   fw::report_meter();
   std::uint32_t recorded = 0;

@@ -17,7 +17,7 @@ struct Cycle {
   rt::Outputs out;
 };
 
-constexpr int kFeatures = 16;  // ReplayCycle::features (replay.hpp)
+constexpr int kFeatures = 8;  // ReplayCycle::features (replay.hpp)
 
 void put_reals(std::FILE* f, const double* v, int n) {
   std::fprintf(f, "{");
@@ -50,6 +50,13 @@ int main(int argc, char** argv) {
     std::fprintf(f, "static const ReplayCycle episode%d[] = {\n", e - 2);
     std::size_t n = 0;
     for (Cycle c; in.read(reinterpret_cast<char*>(&c), sizeof c); ++n) {
+      for (int i = kFeatures; i < rt::kMaxFeatures; ++i) {
+        if (c.in.features[i] != 0) {
+          std::fprintf(stderr, "replay_to_cpp: %s: cycle %zu sets feature %d; a replay holds %d\n",
+                       argv[e], n, i, kFeatures);
+          return 1;
+        }
+      }
       std::fprintf(f, "{%lluu,%lluu,", static_cast<unsigned long long>(c.in.now_us),
                    static_cast<unsigned long long>(c.in.stamp_us));
       put_reals(f, c.in.position, 3);
@@ -59,6 +66,8 @@ int main(int argc, char** argv) {
       put_reals(f, c.in.features, kFeatures);
       std::fprintf(f, ",");
       put_reals(f, c.out.position, 3);
+      std::fprintf(f, ",");
+      put_reals(f, c.out.quaternion, 4);
       std::fprintf(f, "},\n");
     }
     if (n == 0) {
