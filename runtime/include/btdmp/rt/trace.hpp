@@ -14,7 +14,7 @@ enum class TraceKind : std::uint8_t {
   // A run of ticks that tick_memo() skipped: each pushed, in effect, the NodeStatus events of the
   // last tick that ran (those stamped with its cycle), stamped with its own cycle. cycle = the
   // first skipped tick, id = how many (1..65535), value = cycles between them (0: one tick, or
-  // more than 255). expand_repeats() in docs/bt-semantics.md turns it back into those events.
+  // more than 255). docs/bt-semantics.md says how to expand it back into those events.
   TickRepeat,
 };
 
