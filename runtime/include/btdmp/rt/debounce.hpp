@@ -29,7 +29,6 @@ struct FeatureFilter {
   bool primed = false;  // `value` holds a measurement (false until the first sample)
 };
 
-// Whether the controller runs the filter for this model: a debounce table or a repeat limit.
 // The arrays of a filter for up to N features (a Controller<C> holds one for C.features).
 template <std::uint16_t N>
 struct FeatureFilterStorage {
@@ -39,6 +38,7 @@ struct FeatureFilterStorage {
   constexpr FeatureFilter view() { return FeatureFilter{value, run_us, differs, N}; }
 };
 
+// Whether the controller runs the filter for this model: a debounce table or a repeat limit.
 constexpr bool filter_enabled(const Model& model) {
   return model.debounce_us != nullptr || model.max_repeats > 0;
 }
