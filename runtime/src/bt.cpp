@@ -444,11 +444,9 @@ std::uint32_t pushed_since(const TraceLog& log, std::uint16_t size, std::uint32_
 // (the tick's own events overwrote it). `size_before`: the log's size before those events.
 bool status_before(const TraceLog& log, std::uint32_t count, std::uint32_t cycle,
                    std::uint16_t size_before) {
-  if (size_before == 0) return false;    // nothing before them
-  if (count >= log.size) return true;    // overwritten: cannot tell
-  const std::uint32_t back = count + 1;  // <= size <= capacity
-  const TraceEvent& e =
-      log.events[log.next >= back ? log.next - back : log.next + log.capacity - back];
+  if (size_before == 0) return false;  // nothing before them
+  if (count >= log.size) return true;  // overwritten: cannot tell
+  const TraceEvent& e = log.at(static_cast<std::uint16_t>(log.size - count - 1));
   return e.kind == TraceKind::NodeStatus && e.cycle == cycle;
 }
 
