@@ -159,6 +159,9 @@ bool start(ControllerNode& n, std::uint64_t hash) {
     return false;
   clear_fault(*n.core);  // a Hold is a latched Fault::External
   n.state = RunState::Running;
+  // The periodic status counts from here (cycles status_every, 2 status_every, ... of the run), so
+  // its phase in a run does not depend on how many SYNCs came before the Start.
+  n.status_countdown = static_cast<std::uint16_t>(n.config.status_every - 1);
   return true;
 }
 

@@ -1,11 +1,13 @@
 // armsim's SLCAN transport against a stand-in for QEMU's serial chardev: a Unix stream server
 // whose far end is the loopback controller node, speaking SLCAN lines (rt/slcan.hpp). The trial
-// must be the in-process loopback's, frame for frame.
+// must be the in-process loopback's, frame for frame, also when what follows a setpoint (a
+// status, an EMCY) comes late, as it may on a loaded machine.
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -26,8 +28,10 @@ namespace can = rt::can;
 
 class SlcanServer {
  public:
-  SlcanServer(const std::string& path, const rt::Model& model, const armsim::LoopbackConfig& lc)
-      : loop_(model, lc) {
+  // `late`: the frames that follow a setpoint in one answer go out that much later.
+  SlcanServer(const std::string& path, const rt::Model& model, const armsim::LoopbackConfig& lc,
+              std::chrono::microseconds late)
+      : loop_(model, lc), late_(late) {
     listener_ = ::socket(AF_UNIX, SOCK_STREAM, 0);
     REQUIRE(listener_ >= 0);
     sockaddr_un addr{};
@@ -57,7 +61,10 @@ class SlcanServer {
         if (rt::slcan::feed(d, buf[i], f) == rt::slcan::Result::Frame) loop_.send(f);
       }
       can::Frame out{};
+      bool after_setpoint = false;
       while (loop_.receive(out, 0)) {
+        if (after_setpoint && late_.count() > 0) std::this_thread::sleep_for(late_);
+        after_setpoint = out.id == setpoint_id_;
         char line[rt::slcan::kMaxLine];
         const std::size_t len = rt::slcan::encode(out, line, sizeof line);
         // The arm may have closed after its last command: EPIPE, not SIGPIPE.
@@ -69,6 +76,8 @@ class SlcanServer {
     ::close(c);
   }
   armsim::Loopback loop_;
+  std::chrono::microseconds late_;
+  std::uint32_t setpoint_id_ = can::part_spec({}, can::Part::SetpointFd).id;
   int listener_ = -1;
   std::thread thread_;
 };
@@ -96,10 +105,21 @@ TEST_CASE("armsim over SLCAN on a Unix socket runs the loopback's trial frame fo
                           std::string(reinterpret_cast<const char*>(f.data), f.len));
     };
   };
+  armsim::Loopback loop(m.model(), lc);
+  ac.on_frame = record(1);
+  const armsim::ArmResult direct = armsim::run_arm(loop, m.model(), m.names(), tc, ac);
+  CHECK(direct.trial.success);
+
+  // 0: as the socket hands the lines over; 2 ms: every status reaches the arm after it has
+  // already gone on with its setpoint (the arm waits for the setpoint only).
+  const auto late = GENERATE(std::chrono::microseconds(0), std::chrono::microseconds(2000));
+  INFO("frames after a setpoint " << late.count() << " us late");
+  frames[0].clear();
   armsim::ArmResult over_slcan;
   {
     const std::string path = (dir / "serial.sock").string();
-    SlcanServer server(path, m.model(), lc);
+    std::filesystem::remove(path);
+    SlcanServer server(path, m.model(), lc, late);
     {
       const std::unique_ptr<armsim::Transport> bus = armsim::open_slcan(path);
       ac.on_frame = record(0);
@@ -107,18 +127,14 @@ TEST_CASE("armsim over SLCAN on a Unix socket runs the loopback's trial frame fo
     }  // closing the socket ends the server
     CHECK(server.decode_errors == 0);
   }
-  armsim::Loopback loop(m.model(), lc);
-  ac.on_frame = record(1);
-  const armsim::ArmResult direct = armsim::run_arm(loop, m.model(), m.names(), tc, ac);
   std::filesystem::remove_all(dir);
   CHECK(over_slcan.trial.success);
-  CHECK(direct.trial.success);
   CHECK(over_slcan.trial.actions == direct.trial.actions);
   CHECK(over_slcan.missing_setpoints == 0);
-  // The status frames that follow a setpoint can reach the arm a cycle later over a socket than
-  // in-process, and the end rules read the status: the trial may end one cycle apart. Up to there
-  // each direction carries the same frames in the same order.
-  CHECK(std::abs(static_cast<long>(over_slcan.cycles) - static_cast<long>(direct.cycles)) <= 1);
+  // The arm acts on a status at the setpoint after it, so the end, read from the status, comes on
+  // the same cycle over any transport.
+  CHECK(over_slcan.cycles == direct.cycles);
+  CHECK(over_slcan.trial.duration == direct.trial.duration);
   const std::string setpoint = "1:" + std::to_string(can::part_spec({}, can::Part::SetpointFd).id);
   // Sent frames from the Start command on: before it, how many cycles the arm sends until the
   // first status comes back depends on the machine's load.
@@ -134,12 +150,12 @@ TEST_CASE("armsim over SLCAN on a Unix socket runs the loopback's trial frame fo
   for (int way = 0; way < 2; ++way) {
     const std::vector<std::string>& a = split[0][way];
     const std::vector<std::string>& b = split[1][way];
-    // The shorter run's last cycle (feedback, features, heartbeat, SYNC) and Stop may differ.
-    const std::size_t n = std::min(a.size(), b.size()) - (way == 0 ? 5 : 0);
     std::size_t first = 0;
-    while (first < n && a[first] == b[first]) ++first;
-    INFO("direction " << way << ": first difference at " << first << " of " << n);
-    CHECK(n + 20 >= std::max(a.size(), b.size()));
-    CHECK(first == n);
+    while (first < a.size() && first < b.size() && a[first] == b[first]) ++first;
+    INFO("direction " << way << ": first difference at " << first << " of " << a.size() << " and "
+                      << b.size());
+    CHECK(a.size() == b.size());
+    CHECK(first == a.size());
+    CHECK(a.size() > 1000);
   }
 }

@@ -82,10 +82,12 @@ TEST_CASE("SYNC pacing: one setpoint per SYNC, every frame valid for the arm", "
 TEST_CASE("a full tx queue drops the frame, counts a TxOverflow and never retries", "[linux]") {
   Fixture f;
   f.start();
+  REQUIRE(f.rig.node.config.status_every == 10);
+  for (int k = 1; k < 10; ++k) f.sync_period();
   f.port.sent.clear();
   const int calls_before = f.port.send_calls;
-  // The first cycle after Start sends 5 frames (docs/can.md): the setpoint and the status
-  // message (4 frames, due on the first cycle). The kernel refuses all five.
+  // The 10th cycle after Start sends 5 frames (docs/can.md): the setpoint and the status message
+  // (4 frames, due on cycles 10, 20, ... of the run). The kernel refuses all five.
   f.port.send_results = {sc::Status::NoBuffer, sc::Status::WouldBlock, sc::Status::NoBuffer,
                          sc::Status::NoBuffer, sc::Status::NoBuffer};
   f.now += 1000;

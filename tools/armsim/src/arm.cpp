@@ -13,12 +13,25 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// What the arm knows of the controller, from its status and EMCY frames.
+// What the arm knows of the controller, from its status and EMCY frames. While the plant runs, a
+// status is acted on only when the next setpoint has come: the controller sends the setpoint of
+// a SYNC before that SYNC's status, so by then everything it sent on the SYNC before is in,
+// however late a socket or a serial line hands it over. The arm thus acts on the same status in
+// the same cycle over any transport.
 struct ControllerView {
   bool status_seen = false;
-  can::StatusMsg status{};
+  can::StatusMsg status{};    // the one the arm acts on
+  can::StatusMsg received{};  // the latest complete one
+  bool fresh = false;         // received is newer than status
   can::Assembler status_parts{};
   can::StatusMsg building{};
+
+  void accept() {
+    if (!fresh) return;
+    status = received;
+    status_seen = true;
+    fresh = false;
+  }
 };
 
 class Arm {
@@ -64,6 +77,7 @@ class Arm {
   bool have_setpoint_ = false;
   bool new_setpoint_ = false;
   ControllerView view_;
+  bool lockstep_ = false;  // statuses wait for the next setpoint (ControllerView)
   std::uint8_t sync_counter_ = 0;
   std::uint64_t bus_us_ = 0;
   std::uint64_t last_heartbeat_us_ = 0;
@@ -129,13 +143,15 @@ bool Arm::handle(const can::Frame& f, bool& got_status) {
     if (!can::assembler_add(setpoint_parts_, part, counter)) return false;
     setpoint_ = setpoint_building_;
     have_setpoint_ = true;
+    view_.accept();
     return true;
   }
   if (can::status_parts(c_.link) & can::part_bit(part)) {
     if (can::decode_status(c_.link, f, view_.building) != can::CodecError::Ok) return false;
     if (can::assembler_add(view_.status_parts, part, counter)) {
-      view_.status = view_.building;
-      view_.status_seen = true;
+      view_.received = view_.building;
+      view_.fresh = true;
+      if (!lockstep_) view_.accept();
       got_status = true;
     }
   } else if (part == can::Part::EmcyController) {
@@ -195,6 +211,7 @@ void Arm::start() {
     }
   }
   have_setpoint_ = false;
+  lockstep_ = true;
 }
 
 sim::CycleReport Arm::report() {
@@ -240,6 +257,7 @@ ArmResult Arm::run() {
       ++r_.setpoints;
     } else {
       ++r_.missing_setpoints;
+      view_.accept();  // no setpoint to order it by: the latest status is the best there is
     }
     ++r_.cycles;
     const sim::CycleReport cycle = report();
