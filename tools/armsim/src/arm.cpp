@@ -75,7 +75,6 @@ class Arm {
   can::SetpointMsg setpoint_building_{};
   can::SetpointMsg setpoint_{};
   bool have_setpoint_ = false;
-  bool new_setpoint_ = false;
   ControllerView view_;
   bool lockstep_ = false;  // statuses wait for the next setpoint (ControllerView)
   std::uint8_t sync_counter_ = 0;
