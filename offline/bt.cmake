@@ -7,6 +7,7 @@ set(BTDMP_LEARN_BT_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/cart.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sop.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/minimize.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/cover.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/bt_eval.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/bt_build.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/bt_learn.cpp
