@@ -19,7 +19,12 @@ constexpr Status opposite(Status s) {
 class Executor {
  public:
   Executor(const Model& model, NodeState* states, const TickContext& ctx)
-      : nodes_(model.nodes), conditions_(model.conditions), states_(states), ctx_(ctx) {}
+      : nodes_(model.nodes),
+        conditions_(model.conditions),
+        states_(states),
+        ctx_(ctx),
+        trace_(ctx.trace != nullptr && ctx.trace->capacity > 0 ? ctx.trace : nullptr),
+        cycle_(ctx.cycle) {}
 
   // Leaves, the bulk of a tree, are evaluated inline in their parent's loop; only composites
   // and decorators pay for a call (and its register saves).
@@ -122,9 +127,9 @@ class Executor {
   // set() for a status known to differ.
   void change(std::uint32_t id, Status s) {
     states_[id].status = s;
-    if (ctx_.trace != nullptr) {
-      ctx_.trace->push({ctx_.cycle, TraceKind::NodeStatus, static_cast<std::uint8_t>(s),
-                        static_cast<std::uint16_t>(id)});
+    if (trace_ != nullptr) {
+      trace_->append({cycle_, TraceKind::NodeStatus, static_cast<std::uint8_t>(s),
+                      static_cast<std::uint16_t>(id)});
     }
   }
 
@@ -396,6 +401,8 @@ class Executor {
   const ConditionSpec* conditions_;
   NodeState* states_;
   const TickContext& ctx_;
+  TraceLog* trace_;  // ctx.trace, or null when it holds no events
+  std::uint32_t cycle_;
   std::uint16_t fresh_ = 0;            // requests made in this tick: request_seq + 1 .. + fresh_
   std::uint32_t pending_ = kNoAction;  // Action node of the latest live request of this tick
 };
@@ -435,18 +442,14 @@ void remember_inputs(const Model& model, const TickContext& ctx, TickMemo& m) {
   std::memcpy(m.features, ctx.features, sizeof(real) * model.feature_count);
 }
 
-// Events pushed to `log` since it held `size` events with `dropped` overwritten.
-std::uint32_t pushed_since(const TraceLog& log, std::uint16_t size, std::uint32_t dropped) {
-  return (log.size - size) + (log.dropped - dropped);
-}
-
 // The event pushed just before the newest `count` is a NodeStatus stamped `cycle`, or it may be
 // (the tick's own events overwrote it). `size_before`: the log's size before those events.
 bool status_before(const TraceLog& log, std::uint32_t count, std::uint32_t cycle,
                    std::uint16_t size_before) {
   if (size_before == 0) return false;  // nothing before them
-  if (count >= log.size) return true;  // overwritten: cannot tell
-  const TraceEvent& e = log.at(static_cast<std::uint16_t>(log.size - count - 1));
+  const std::uint16_t size = log.size();
+  if (count >= size) return true;  // overwritten: cannot tell
+  const TraceEvent& e = log.at(static_cast<std::uint16_t>(size - count - 1));
   return e.kind == TraceKind::NodeStatus && e.cycle == cycle;
 }
 
@@ -481,8 +484,8 @@ Status tick_memo(const Model& model, NodeState* states, const TickContext& ctx, 
   std::memcpy(memo.before, states, bytes);
   remember_inputs(model, ctx, memo);
   const ActionSlot slot_before = *ctx.slot;
-  const std::uint16_t trace_size = ctx.trace != nullptr ? ctx.trace->size : 0;
-  const std::uint32_t trace_dropped = ctx.trace != nullptr ? ctx.trace->dropped : 0;
+  const std::uint16_t trace_size = ctx.trace != nullptr ? ctx.trace->size() : 0;
+  const std::uint32_t trace_pushed = ctx.trace != nullptr ? ctx.trace->pushed : 0;
 
   memo.root = tick(model, states, ctx);
 
@@ -490,7 +493,7 @@ Status tick_memo(const Model& model, NodeState* states, const TickContext& ctx, 
       same_owner_and_counts(*ctx.slot, slot_before) && std::memcmp(states, memo.before, bytes) == 0;
   memo.event_count = 0;
   if (memo.fixed_point && ctx.trace != nullptr) {
-    memo.event_count = pushed_since(*ctx.trace, trace_size, trace_dropped);
+    memo.event_count = ctx.trace->pushed - trace_pushed;
     // A TickRepeat names the repeated events by their cycle stamp, so a tick whose stamp
     // NodeStatus events before it already carry (another tick in the same cycle) is not repeated.
     memo.fixed_point = memo.event_count == 0 ||

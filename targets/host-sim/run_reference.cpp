@@ -32,11 +32,11 @@ void print_segment(const Segment& s, double end_s, const rt::Outputs& out) {
 // One line per trace event, oldest first: cycle,kind,id,value.
 void dump_trace(const rt::TraceLog& log) {
   std::printf("cycle,kind,id,value\n");
-  for (std::uint16_t i = 0; i < log.size; ++i) {
+  for (std::uint16_t i = 0; i < log.size(); ++i) {
     const rt::TraceEvent& e = log.at(i);
     std::printf("%u,%s,%u,%u\n", e.cycle, rt::to_string(e.kind), e.id, e.value);
   }
-  if (log.dropped > 0) std::printf("# %u older events overwritten\n", log.dropped);
+  if (log.dropped() > 0) std::printf("# %u older events overwritten\n", log.dropped());
 }
 
 int main(int argc, char** argv) {
@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
   const char* status[] = {"Idle", "Running", "Success", "Failure"};
   std::printf("root %s after %.3f s, fault: %s, %u trace events\n",
               status[static_cast<int>(out.status)], (k + 1) * 1e-3, rt::to_string(out.fault),
-              ctl.trace().size + 0u);
+              ctl.trace().size() + 0u);
   if (trace) dump_trace(ctl.trace());
   return out.status == rt::Status::Success ? 0 : 1;
 }

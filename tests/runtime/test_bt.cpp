@@ -356,6 +356,55 @@ TEST_CASE("Condition compares its feature", "[bt]") {
 }  // namespace
 }  // namespace bt_test
 
+// The ring by hand: after k pushes into 4 slots it holds the last min(k, 4) events, oldest
+// first, and dropped() counts the k - 4 overwritten ones; clear() empties it.
+TEST_CASE("TraceLog keeps the newest events and counts the overwritten ones", "[trace]") {
+  using btdmp::rt::Trace;
+  using btdmp::rt::TraceEvent;
+  using btdmp::rt::TraceKind;
+  const auto ev = [](std::uint32_t k) {
+    return TraceEvent{100 + k, TraceKind::NodeStatus, static_cast<std::uint8_t>(k % 4),
+                      static_cast<std::uint16_t>(k)};
+  };
+  Trace<4> t;
+  CHECK(t.log.size() == 0);
+  CHECK(t.log.dropped() == 0);
+  for (std::uint32_t k = 1; k <= 10; ++k) {
+    t.log.push(ev(k - 1));  // events 0 .. k-1 pushed
+    const std::uint32_t held = k < 4 ? k : 4;
+    REQUIRE(t.log.size() == held);
+    REQUIRE(t.log.dropped() == k - held);
+    REQUIRE(t.log.pushed == k);
+    for (std::uint32_t i = 0; i < held; ++i) {
+      const TraceEvent& e = t.log.at(static_cast<std::uint16_t>(i));
+      const TraceEvent want = ev(k - held + i);
+      CHECK((e.cycle == want.cycle && e.kind == want.kind && e.value == want.value &&
+             e.id == want.id));
+    }
+  }
+  t.log.clear();
+  CHECK(t.log.size() == 0);
+  CHECK(t.log.dropped() == 0);
+  t.log.push(ev(42));
+  REQUIRE(t.log.size() == 1);
+  CHECK(t.log.at(0).id == 42);
+  // The count wraps at 2^32 as dropped did: size() stays the capacity, dropped() the difference.
+  for (std::uint32_t k = 0; k < 4; ++k) t.log.push(ev(k));  // full: 5 pushed, 1 dropped
+  t.log.pushed = 0xFFFFFFFFu;                               // as if 2^32 - 1 were pushed
+  t.log.push(ev(7));
+  t.log.push(ev(8));
+  CHECK(t.log.pushed == 1u);
+  CHECK(t.log.size() == 4);
+  CHECK(t.log.dropped() == 1u - 4u);  // 2^32 + 1 - 4, modulo 2^32
+  CHECK(t.log.at(3).id == 8);
+  CHECK(t.log.at(2).id == 7);
+  // A log without storage takes nothing.
+  Trace<0> none;
+  none.log.push(ev(1));
+  CHECK(none.log.size() == 0);
+  CHECK(none.log.pushed == 0);
+}
+
 // TraceLog::push_repeat (what a skipped tick pushes), by hand: a run of ticks at a fixed
 // spacing is one event, anything else starts a new one.
 TEST_CASE("push_repeat extends a run of skipped ticks and starts a new one otherwise",
@@ -370,25 +419,25 @@ TEST_CASE("push_repeat extends a run of skipped ticks and starts a new one other
   };
   Trace<4> t;
   t.log.push_repeat(7);  // empty log: a new run of one
-  REQUIRE(t.log.size == 1);
+  REQUIRE(t.log.size() == 1);
   CHECK(is(t.log.at(0), 7, 0, 1));
   t.log.push_repeat(8);  // the next cycle: the spacing is 1
   t.log.push_repeat(9);
-  REQUIRE(t.log.size == 1);
+  REQUIRE(t.log.size() == 1);
   CHECK(is(t.log.at(0), 7, 1, 3));
   t.log.push_repeat(11);  // 9 -> 11 breaks the spacing: a new run
-  REQUIRE(t.log.size == 2);
+  REQUIRE(t.log.size() == 2);
   CHECK(is(t.log.at(1), 11, 0, 1));
   t.log.push_repeat(13);  // every other cycle (bt_divisor 2)
   t.log.push_repeat(15);
   CHECK(is(t.log.at(1), 11, 2, 3));
   t.log.push(TraceEvent{16, TraceKind::ActionSwitch, 0, 3});  // another event ends the run
   t.log.push_repeat(17);
-  REQUIRE(t.log.size == 4);
+  REQUIRE(t.log.size() == 4);
   CHECK(is(t.log.at(3), 17, 0, 1));
   t.log.push_repeat(17 + 256);  // more than 255 cycles apart: not a spacing, a new run
-  REQUIRE(t.log.size == 4);     // the ring wrapped: the oldest event went
-  CHECK(t.log.dropped == 1);
+  REQUIRE(t.log.size() == 4);   // the ring wrapped: the oldest event went
+  CHECK(t.log.dropped() == 1);
   CHECK(is(t.log.at(2), 17, 0, 1));
   CHECK(is(t.log.at(3), 17 + 256, 0, 1));
   t.log.push_repeat(17 + 257);  // the newest event sits at the ring's end: still found
@@ -396,7 +445,7 @@ TEST_CASE("push_repeat extends a run of skipped ticks and starts a new one other
   // A full run (65535 ticks) starts a new one; the count never wraps to 0.
   Trace<2> full;
   for (std::uint32_t c = 0; c < 65536; ++c) full.log.push_repeat(c);
-  REQUIRE(full.log.size == 2);
+  REQUIRE(full.log.size() == 2);
   CHECK(is(full.log.at(0), 0, 1, 65535));
   CHECK(is(full.log.at(1), 65535, 0, 1));
   // Across the cycle counter's wrap the spacing holds (unsigned difference).
@@ -407,7 +456,7 @@ TEST_CASE("push_repeat extends a run of skipped ticks and starts a new one other
   // A log without storage takes nothing.
   Trace<0> none;
   none.log.push_repeat(1);
-  CHECK(none.log.size == 0);
+  CHECK(none.log.size() == 0);
 }
 
 // Two ticks stamped with the same cycle (a caller that ticks twice per cycle): a TickRepeat names

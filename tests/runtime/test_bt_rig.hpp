@@ -135,7 +135,7 @@ class Rig {
 
   std::vector<TraceEvent> events() const {
     std::vector<TraceEvent> out;
-    for (std::uint16_t i = 0; i < trace_.log.size; ++i) {
+    for (std::uint16_t i = 0; i < trace_.log.size(); ++i) {
       out.push_back(trace_.log.at(i));
     }
     return out;

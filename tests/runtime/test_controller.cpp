@@ -197,7 +197,7 @@ TEST_CASE("stale input holds the last commanded pose at zero velocity, latched u
   CHECK(dist(rig.out.position, moving.position, 3) < 1e-3);
   const rt::TraceLog& trace = rig.ctl.trace();
   bool fault_logged = false;
-  for (std::uint16_t i = 0; i < trace.size; ++i) {
+  for (std::uint16_t i = 0; i < trace.size(); ++i) {
     fault_logged |= trace.at(i).kind == rt::TraceKind::Fault &&
                     trace.at(i).value == static_cast<std::uint8_t>(Fault::StaleInput);
   }

@@ -234,7 +234,7 @@ TEST_CASE("an action that succeeds without changing the state faults after max_r
   // Recorded in the trace, as the last event of the fault's cycle.
   const rt::TraceLog& t = rig.ctl.trace();
   bool traced = false;
-  for (std::uint16_t i = 0; i < t.size; ++i) {
+  for (std::uint16_t i = 0; i < t.size(); ++i) {
     traced |= t.at(i).kind == rt::TraceKind::Fault &&
               t.at(i).value == static_cast<std::uint8_t>(Fault::NoProgress);
   }

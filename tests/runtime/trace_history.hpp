@@ -27,15 +27,15 @@ struct TraceHistory {
   std::uint64_t seen = 0;  // events of the log copied so far (pushed = size + dropped)
 
   void sync(const TraceLog& log) {
-    const std::uint64_t pushed = std::uint64_t{log.size} + log.dropped;
+    const std::uint64_t pushed = std::uint64_t{log.size()} + log.dropped();
     std::uint64_t from = seen;
     if (!events.empty() && events.back().kind == TraceKind::TickRepeat) {
       events.pop_back();
       --from;
     }
-    REQUIRE(from >= log.dropped);  // nothing unread was overwritten
+    REQUIRE(from >= log.dropped());  // nothing unread was overwritten
     for (std::uint64_t k = from; k < pushed; ++k) {
-      events.push_back(log.at(static_cast<std::uint16_t>(k - log.dropped)));
+      events.push_back(log.at(static_cast<std::uint16_t>(k - log.dropped())));
     }
     seen = pushed;
   }

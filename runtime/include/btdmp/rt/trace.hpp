@@ -1,6 +1,6 @@
 // Fixed-size ring buffer of runtime events (node status changes, action switches, faults) that host
 // tools dump after a run. Writing never fails: when full, the oldest event is overwritten and
-// `dropped` counts it.
+// `dropped()` counts it.
 #pragma once
 
 #include <cstdint>
@@ -40,28 +40,39 @@ struct TraceEvent {
 };
 
 // A view over caller-owned storage; Trace<N> below owns the storage.
+// One running count (`pushed`) and the write position are all that push() updates; size() and
+// dropped() follow from them, so a push costs a store, an increment and the wrap test.
 struct TraceLog {
   TraceEvent* events;
   std::uint16_t capacity;
-  std::uint16_t next;     // slot the next event goes to
-  std::uint16_t size;     // events held (<= capacity)
-  std::uint32_t dropped;  // events overwritten since the last clear
+  std::uint16_t next;    // slot the next event goes to
+  bool full;             // next has wrapped since the last clear: every slot holds an event
+  std::uint32_t pushed;  // events pushed since the last clear (modulo 2^32)
+
+  std::uint16_t size() const { return full ? capacity : next; }  // events held (<= capacity)
+  // Events overwritten since the last clear (modulo 2^32, like pushed).
+  std::uint32_t dropped() const { return pushed - size(); }
 
   void push(const TraceEvent& event) {
     if (capacity == 0) return;
-    events[next] = event;
-    next = static_cast<std::uint16_t>(next + 1 == capacity ? 0 : next + 1);
-    if (size < capacity) {
-      ++size;
-    } else {
-      ++dropped;
+    append(event);
+  }
+  // push() for a log known to have capacity > 0 (the executor tests that once per tick).
+  void append(const TraceEvent& event) {
+    std::uint16_t i = next;
+    events[i] = event;
+    ++pushed;
+    if (++i == capacity) {
+      i = 0;
+      full = true;
     }
+    next = i;
   }
   // A skipped tick at `cycle`: extends the TickRepeat event the log ends with when this tick is
   // the next of its run (same spacing), else pushes a new one. O(1).
   void push_repeat(std::uint32_t cycle) {
     if (capacity == 0) return;
-    if (size > 0) {
+    if (full || next > 0) {  // size() > 0
       TraceEvent& last = events[next == 0 ? capacity - 1 : next - 1];
       const std::uint32_t gap = cycle - last.cycle;  // unsigned: right across the wrap
       if (last.kind == TraceKind::TickRepeat && last.id < 0xFFFF) {
@@ -76,20 +87,20 @@ struct TraceLog {
   }
   // i = 0 is the oldest event held.
   const TraceEvent& at(std::uint16_t i) const {
-    const std::uint32_t first = size < capacity ? 0u : next;
+    const std::uint32_t first = full ? next : 0u;
     return events[(first + i) % capacity];
   }
   void clear() {
     next = 0;
-    size = 0;
-    dropped = 0;
+    full = false;
+    pushed = 0;
   }
 };
 
 template <std::uint16_t N>
 struct Trace {
   TraceEvent storage[N > 0 ? N : 1] = {};
-  TraceLog log{storage, N, 0, 0, 0};
+  TraceLog log{storage, N, 0, false, 0};
   constexpr Trace() = default;
   Trace(const Trace&) = delete;
   Trace& operator=(const Trace&) = delete;
