@@ -44,7 +44,8 @@ class Executor {
 
   // Running -> Idle, recursively: children first, then the node itself. An Action gives the
   // motion slot back if it owns it, or withdraws its request if it made it in this tick.
-  void halt_node(std::uint32_t id) {
+  // Out of line: the recursion of reset_range(), which is inlined into its callers.
+  [[gnu::noinline]] void halt_node(std::uint32_t id) {
     const Node& n = nodes_[id];
     if (n.kind == NodeKind::Action) {
       halt_action(id);
@@ -134,7 +135,8 @@ class Executor {
   }
 
   // BehaviorTree.CPP's resetChildren(): halt Running children, set completed ones to Idle.
-  void reset_range(std::uint32_t begin, std::uint32_t end) {
+  // Inlined: a call and its register saves cost more than the loop over a few leaves.
+  [[gnu::always_inline]] void reset_range(std::uint32_t begin, std::uint32_t end) {
     for (std::uint32_t c = begin; c < end; ++c) {
       const Status s = states_[c].status;
       if (s == Status::Running) {
