@@ -68,6 +68,14 @@ class Executor {
     }
   }
 
+  // tick(0) without a second inline copy of the leaf paths (a leaf root is rare).
+  Status tick_root() {
+    const NodeKind k = nodes_[0].kind;
+    return k == NodeKind::Condition || k == NodeKind::Action ? tick_leaf(0) : tick_inner(0);
+  }
+
+  bool read_time() const { return read_time_; }
+
   // End of the tick: the latest request made in it that is still live becomes the owner.
   void commit_slot(std::uint32_t node_count) {
     if (fresh_ == 0) {
@@ -114,6 +122,8 @@ class Executor {
     }
     return Status::Failure;
   }
+
+  [[gnu::noinline]] Status tick_leaf(std::uint32_t id) { return tick(id); }
 
   // Stores the status a tick produced and returns it.
   Status done(std::uint32_t id, Status s) {
@@ -335,6 +345,7 @@ class Executor {
   [[gnu::noinline]] Status timeout(std::uint32_t id) {
     const Node& n = nodes_[id];
     NodeState& st = states_[id];
+    read_time_ = true;
     if (st.status != Status::Running) {
       st.counter = ctx_.now_ms;
     } else if (n.arg != 0 && ctx_.now_ms - st.counter >= n.arg) {
@@ -407,15 +418,24 @@ class Executor {
   std::uint32_t cycle_;
   std::uint16_t fresh_ = 0;            // requests made in this tick: request_seq + 1 .. + fresh_
   std::uint32_t pending_ = kNoAction;  // Action node of the latest live request of this tick
+  bool read_time_ = false;             // a Timeout was ticked: this tick read ctx.now_ms
 };
+
+// tick(); *read_time tells whether it read ctx.now_ms (ticked a Timeout).
+[[gnu::always_inline]] inline Status tick_reading(const Model& model, NodeState* states,
+                                                  const TickContext& ctx, bool* read_time) {
+  Executor ex(model, states, ctx);
+  const Status root = ex.tick_root();
+  ex.commit_slot(model.node_count);
+  *read_time = ex.read_time();
+  return root;
+}
 
 }  // namespace
 
 Status tick(const Model& model, NodeState* states, const TickContext& ctx) {
-  Executor ex(model, states, ctx);
-  const Status root = ex.tick(0);
-  ex.commit_slot(model.node_count);
-  return root;
+  bool read_time = false;
+  return tick_reading(model, states, ctx, &read_time);
 }
 
 namespace {
@@ -460,13 +480,6 @@ bool same_owner_and_counts(const ActionSlot& a, const ActionSlot& b) {
          a.started == b.started && a.halted == b.halted;
 }
 
-bool has_timeout(const Model& model) {
-  for (std::uint32_t i = 0; i < model.node_count; ++i) {
-    if (model.nodes[i].kind == NodeKind::Timeout) return true;
-  }
-  return false;
-}
-
 }  // namespace
 
 Status tick_memo(const Model& model, NodeState* states, const TickContext& ctx, TickMemo& memo) {
@@ -489,7 +502,7 @@ Status tick_memo(const Model& model, NodeState* states, const TickContext& ctx, 
   const std::uint16_t trace_size = ctx.trace != nullptr ? ctx.trace->size() : 0;
   const std::uint32_t trace_pushed = ctx.trace != nullptr ? ctx.trace->pushed : 0;
 
-  memo.root = tick(model, states, ctx);
+  memo.root = tick_reading(model, states, ctx, &memo.reads_time);
 
   memo.fixed_point =
       same_owner_and_counts(*ctx.slot, slot_before) && std::memcmp(states, memo.before, bytes) == 0;
@@ -501,21 +514,12 @@ Status tick_memo(const Model& model, NodeState* states, const TickContext& ctx, 
     memo.fixed_point = memo.event_count == 0 ||
                        !status_before(*ctx.trace, memo.event_count, ctx.cycle, trace_size);
   }
-  // Whether now_ms is an input: needed only when the next tick may skip, and computed once per
-  // node table (the tables are constant).
-  if (memo.fixed_point &&
-      (memo.time_checked_for != model.nodes || memo.time_checked_count != model.node_count)) {
-    memo.reads_time = has_timeout(model);
-    memo.time_checked_for = model.nodes;
-    memo.time_checked_count = model.node_count;
-  }
   return memo.root;
 }
 
 void forget(TickMemo& memo) {
   memo.fixed_point = false;
   memo.event_count = 0;
-  memo.time_checked_for = nullptr;
 }
 
 void halt(const Model& model, NodeState* states, const TickContext& ctx) {

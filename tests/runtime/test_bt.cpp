@@ -488,3 +488,35 @@ TEST_CASE("tick_memo() does not repeat a tick whose cycle stamp another tick sha
   CHECK(b.events.back().id == 2);
   CHECK(trace_test::first_difference(a.events, trace_test::expand_repeats(b.events)) == -1);
 }
+
+// now_ms is an input of a tick only when the tick reaches a Timeout: with the Timeout's branch
+// not taken, the memo skips ticks while the clock moves; once the Timeout runs, a moved clock
+// is a changed input and every tick runs (so the deadline is seen). Checked against plain ticks.
+TEST_CASE("tick_memo() reads the clock only when the tick reached a Timeout", "[bt][memo]") {
+  const char* tree = "Fallback(C0, Timeout:30(A0))";
+  bt_test::Rig plain(tree);
+  bt_test::Rig memo(tree);
+  memo.use_memo = true;
+  const auto step_both = [&](const char* features) {
+    plain.set_features(features);
+    memo.set_features(features);
+    const btdmp::rt::Status a = plain.step();  // each step moves now_ms by 10
+    REQUIRE(memo.step() == a);
+    REQUIRE(memo.statuses() == plain.statuses());
+    REQUIRE(memo.requested() == plain.requested());
+    return a;
+  };
+  // C0 holds: the Fallback succeeds at C0. The first tick changes states, the second is a fixed
+  // point, the next four are skipped although now_ms moved.
+  for (int t = 0; t < 6; ++t) CHECK(step_both("1") == btdmp::rt::Status::Success);
+  CHECK(memo.memo.memo.skipped == 4);
+  // C0 fails: the Timeout starts A0 (t = 60, deadline 90); the motion starts; then every tick
+  // runs because the clock moved, and the deadline fails the Timeout on time.
+  CHECK(step_both("0") == btdmp::rt::Status::Running);  // t = 60
+  CHECK(step_both("0") == btdmp::rt::Status::Running);  // t = 70: A0 started by the motion layer
+  CHECK(step_both("0") == btdmp::rt::Status::Running);  // t = 80
+  CHECK(plain.statuses() == "RFRR");
+  CHECK(step_both("0") == btdmp::rt::Status::Failure);  // t = 90: expired, A0 halted
+  CHECK(plain.statuses() == "FIII");
+  CHECK(memo.memo.memo.skipped == 4);
+}

@@ -80,9 +80,9 @@ struct TickMemo {
   std::uint32_t event_count = 0;    // events the last tick pushed: a skip repeats them if any
   const TraceLog* trace = nullptr;  // the trace the last tick pushed to (a skip needs the same)
   bool fixed_point = false;         // the last tick changed nothing; inputs below are what it read
-  bool reads_time = false;          // the tree has a Timeout, so now_ms is an input
-  const Node* time_checked_for = nullptr;  // the node table (and count) reads_time is for
-  std::uint16_t time_checked_count = 0;
+  // The last tick ticked a Timeout, so now_ms is an input. A tick that ticked none did not read
+  // now_ms, and the same states and other inputs take the same path again: now_ms is no input.
+  bool reads_time = false;
   Status root = Status::Idle;  // what the last tick returned
   std::uint32_t skipped = 0;   // ticks skipped so far (diagnostics)
   std::uint32_t now_ms = 0;
@@ -102,10 +102,10 @@ struct TickMemoStorage {
 
 // tick() that skips the work when it cannot change anything: the last tick was a fixed point,
 // it started from the node states there are now, and the inputs it reads are unchanged
-// (features, slot requested/request_seq/active_seq/progress, now_ms if the tree has a Timeout,
-// and the trace it pushes to). tick() is a function of exactly those, so a skipped tick returns
-// what tick() would and leaves the same states and slot. Its trace events would be those of the
-// last tick that ran, stamped with ctx.cycle: it records them as one TickRepeat (trace.hpp),
+// (features, slot requested/request_seq/active_seq/progress, now_ms if the last tick reached a
+// Timeout, and the trace it pushes to). tick() is a function of exactly those, so a skipped tick
+// returns what tick() would and leaves the same states and slot. Its trace events would be those of
+// the last tick that ran, stamped with ctx.cycle: it records them as one TickRepeat (trace.hpp),
 // extended over a run of skipped ticks, so the log keeps the changes rather than the same
 // events every tick. Costs a copy and compare of the node states on a tick that is not skipped. Any
 // outside change (halt(), reset(), the motion layer) is seen by the comparisons; no invalidation is
