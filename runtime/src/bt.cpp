@@ -21,6 +21,7 @@ class Executor {
   Executor(const Model& model, NodeState* states, const TickContext& ctx)
       : nodes_(model.nodes),
         conditions_(model.conditions),
+        features_(ctx.features),
         states_(states),
         ctx_(ctx),
         trace_(ctx.trace != nullptr && ctx.trace->capacity > 0 ? ctx.trace : nullptr),
@@ -363,7 +364,7 @@ class Executor {
 
   Status condition(const Node& n) const {
     const ConditionSpec& c = conditions_[n.arg];
-    const real v = ctx_.features[c.feature];
+    const real v = features_[c.feature];
     bool holds = false;  // NaN compares false everywhere: every condition on it fails
     switch (c.op) {
       case CompareOp::IsTrue:
@@ -412,6 +413,7 @@ class Executor {
 
   const Node* nodes_;
   const ConditionSpec* conditions_;
+  const real* features_;  // ctx.features: one load less per condition
   NodeState* states_;
   const TickContext& ctx_;
   TraceLog* trace_;  // ctx.trace, or null when it holds no events
