@@ -37,7 +37,7 @@ class Executor {
     } else if (n.kind == NodeKind::Action) {
       s = action(id, n, states_[id]);
     } else {
-      return tick_inner(id);
+      return tick_inner(id, n.kind);
     }
     set(id, s);
     return s;
@@ -70,10 +70,7 @@ class Executor {
   }
 
   // tick(0) without a second inline copy of the leaf paths (a leaf root is rare).
-  Status tick_root() {
-    const NodeKind k = nodes_[0].kind;
-    return k == NodeKind::Condition || k == NodeKind::Action ? tick_leaf(0) : tick_inner(0);
-  }
+  Status tick_root() { return tick_inner(0, nodes_[0].kind); }
 
   bool read_time() const { return read_time_; }
 
@@ -95,36 +92,45 @@ class Executor {
   }
 
  private:
-  // Composites and decorators. The dispatcher tail-calls one small function per kind, so each
-  // recursion level saves only the registers its own kind needs.
-  [[gnu::noinline]] Status tick_inner(std::uint32_t id) {
-    switch (nodes_[id].kind) {
-      case NodeKind::Sequence:
-        return ordered(id, Status::Failure);
-      case NodeKind::Fallback:
-        return ordered(id, Status::Success);
-      case NodeKind::Parallel:
-        return parallel(id);
-      case NodeKind::ReactiveSequence:
-        return reactive(id, Status::Failure);
-      case NodeKind::ReactiveFallback:
-        return reactive(id, Status::Success);
-      case NodeKind::SequenceWithMemory:
-        return sequence_with_memory(id);
-      case NodeKind::Inverter:
-        return inverter(id);
-      case NodeKind::RetryUntilSuccessful:
-        return retry(id);
-      case NodeKind::Timeout:
-        return timeout(id);
-      case NodeKind::Condition:
-      case NodeKind::Action:
-        break;  // leaves: handled by tick()
-    }
-    return Status::Failure;
+  // Composites and decorators: one entry per NodeKind (validate() bounds the kind), each a
+  // small function, so each recursion level saves only the registers its own kind needs and the
+  // parent reaches it with one indirect call.
+  using Handler = Status (*)(Executor&, std::uint32_t);
+  static Status sequence(Executor& e, std::uint32_t id) { return e.ordered(id, Status::Failure); }
+  static Status fallback(Executor& e, std::uint32_t id) { return e.ordered(id, Status::Success); }
+  static Status reactive_sequence(Executor& e, std::uint32_t id) {
+    return e.reactive(id, Status::Failure);
   }
+  static Status reactive_fallback(Executor& e, std::uint32_t id) {
+    return e.reactive(id, Status::Success);
+  }
+  static Status parallel_of(Executor& e, std::uint32_t id) { return e.parallel(id); }
+  static Status memory_sequence(Executor& e, std::uint32_t id) {
+    return e.sequence_with_memory(id);
+  }
+  static Status inverter_of(Executor& e, std::uint32_t id) { return e.inverter(id); }
+  static Status retry_of(Executor& e, std::uint32_t id) { return e.retry(id); }
+  static Status timeout_of(Executor& e, std::uint32_t id) { return e.timeout(id); }
+  // A leaf reached through the table: only the root (tick() handles the others inline).
+  [[gnu::noinline]] static Status leaf(Executor& e, std::uint32_t id) { return e.tick(id); }
+  static constexpr Handler kHandlers[kNodeKindCount] = {sequence,
+                                                        fallback,
+                                                        parallel_of,
+                                                        reactive_sequence,
+                                                        reactive_fallback,
+                                                        memory_sequence,
+                                                        inverter_of,
+                                                        retry_of,
+                                                        timeout_of,
+                                                        leaf,
+                                                        leaf};
+  static_assert(static_cast<int>(NodeKind::Timeout) == 8 &&
+                    static_cast<int>(NodeKind::Action) == kNodeKindCount - 1,
+                "kHandlers follows NodeKind's order");
 
-  [[gnu::noinline]] Status tick_leaf(std::uint32_t id) { return tick(id); }
+  Status tick_inner(std::uint32_t id, NodeKind kind) {
+    return kHandlers[static_cast<std::uint8_t>(kind)](*this, id);
+  }
 
   // Stores the status a tick produced and returns it.
   Status done(std::uint32_t id, Status s) {
