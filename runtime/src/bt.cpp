@@ -19,7 +19,13 @@ constexpr Status opposite(Status s) {
 class Executor {
  public:
   Executor(const Model& model, NodeState* states, const TickContext& ctx)
-      : nodes_(model.nodes), conditions_(model.conditions), states_(states), ctx_(ctx) {}
+      : nodes_(model.nodes),
+        conditions_(model.conditions),
+        features_(ctx.features),
+        states_(states),
+        ctx_(ctx),
+        trace_(ctx.trace != nullptr && ctx.trace->capacity > 0 ? ctx.trace : nullptr),
+        cycle_(ctx.cycle) {}
 
   // Leaves, the bulk of a tree, are evaluated inline in their parent's loop; only composites
   // and decorators pay for a call (and its register saves).
@@ -31,7 +37,7 @@ class Executor {
     } else if (n.kind == NodeKind::Action) {
       s = action(id, n, states_[id]);
     } else {
-      return tick_inner(id);
+      return tick_inner(id, n.kind);
     }
     set(id, s);
     return s;
@@ -39,7 +45,8 @@ class Executor {
 
   // Running -> Idle, recursively: children first, then the node itself. An Action gives the
   // motion slot back if it owns it, or withdraws its request if it made it in this tick.
-  void halt_node(std::uint32_t id) {
+  // Out of line: the recursion of reset_range(), which is inlined into its callers.
+  [[gnu::noinline]] void halt_node(std::uint32_t id) {
     const Node& n = nodes_[id];
     if (n.kind == NodeKind::Action) {
       halt_action(id);
@@ -62,6 +69,11 @@ class Executor {
     }
   }
 
+  // tick(0) without a second inline copy of the leaf paths (a leaf root is rare).
+  Status tick_root() { return tick_inner(0, nodes_[0].kind); }
+
+  bool read_time() const { return read_time_; }
+
   // End of the tick: the latest request made in it that is still live becomes the owner.
   void commit_slot(std::uint32_t node_count) {
     if (fresh_ == 0) {
@@ -80,33 +92,44 @@ class Executor {
   }
 
  private:
-  // Composites and decorators. The dispatcher tail-calls one small function per kind, so each
-  // recursion level saves only the registers its own kind needs.
-  [[gnu::noinline]] Status tick_inner(std::uint32_t id) {
-    switch (nodes_[id].kind) {
-      case NodeKind::Sequence:
-        return ordered(id, Status::Failure);
-      case NodeKind::Fallback:
-        return ordered(id, Status::Success);
-      case NodeKind::Parallel:
-        return parallel(id);
-      case NodeKind::ReactiveSequence:
-        return reactive(id, Status::Failure);
-      case NodeKind::ReactiveFallback:
-        return reactive(id, Status::Success);
-      case NodeKind::SequenceWithMemory:
-        return sequence_with_memory(id);
-      case NodeKind::Inverter:
-        return inverter(id);
-      case NodeKind::RetryUntilSuccessful:
-        return retry(id);
-      case NodeKind::Timeout:
-        return timeout(id);
-      case NodeKind::Condition:
-      case NodeKind::Action:
-        break;  // leaves: handled by tick()
-    }
-    return Status::Failure;
+  // Composites and decorators: one entry per NodeKind (validate() bounds the kind), each a
+  // small function, so each recursion level saves only the registers its own kind needs and the
+  // parent reaches it with one indirect call.
+  using Handler = Status (*)(Executor&, std::uint32_t);
+  static Status sequence(Executor& e, std::uint32_t id) { return e.ordered(id, Status::Failure); }
+  static Status fallback(Executor& e, std::uint32_t id) { return e.ordered(id, Status::Success); }
+  static Status reactive_sequence(Executor& e, std::uint32_t id) {
+    return e.reactive(id, Status::Failure);
+  }
+  static Status reactive_fallback(Executor& e, std::uint32_t id) {
+    return e.reactive(id, Status::Success);
+  }
+  static Status parallel_of(Executor& e, std::uint32_t id) { return e.parallel(id); }
+  static Status memory_sequence(Executor& e, std::uint32_t id) {
+    return e.sequence_with_memory(id);
+  }
+  static Status inverter_of(Executor& e, std::uint32_t id) { return e.inverter(id); }
+  static Status retry_of(Executor& e, std::uint32_t id) { return e.retry(id); }
+  static Status timeout_of(Executor& e, std::uint32_t id) { return e.timeout(id); }
+  // A leaf reached through the table: only the root (tick() handles the others inline).
+  [[gnu::noinline]] static Status leaf(Executor& e, std::uint32_t id) { return e.tick(id); }
+  static constexpr Handler kHandlers[kNodeKindCount] = {sequence,
+                                                        fallback,
+                                                        parallel_of,
+                                                        reactive_sequence,
+                                                        reactive_fallback,
+                                                        memory_sequence,
+                                                        inverter_of,
+                                                        retry_of,
+                                                        timeout_of,
+                                                        leaf,
+                                                        leaf};
+  static_assert(static_cast<int>(NodeKind::Timeout) == 8 &&
+                    static_cast<int>(NodeKind::Action) == kNodeKindCount - 1,
+                "kHandlers follows NodeKind's order");
+
+  Status tick_inner(std::uint32_t id, NodeKind kind) {
+    return kHandlers[static_cast<std::uint8_t>(kind)](*this, id);
   }
 
   // Stores the status a tick produced and returns it.
@@ -122,14 +145,15 @@ class Executor {
   // set() for a status known to differ.
   void change(std::uint32_t id, Status s) {
     states_[id].status = s;
-    if (ctx_.trace != nullptr) {
-      ctx_.trace->push({ctx_.cycle, TraceKind::NodeStatus, static_cast<std::uint8_t>(s),
-                        static_cast<std::uint16_t>(id)});
+    if (trace_ != nullptr) {
+      trace_->append({cycle_, TraceKind::NodeStatus, static_cast<std::uint8_t>(s),
+                      static_cast<std::uint16_t>(id)});
     }
   }
 
   // BehaviorTree.CPP's resetChildren(): halt Running children, set completed ones to Idle.
-  void reset_range(std::uint32_t begin, std::uint32_t end) {
+  // Inlined: a call and its register saves cost more than the loop over a few leaves.
+  [[gnu::always_inline]] void reset_range(std::uint32_t begin, std::uint32_t end) {
     for (std::uint32_t c = begin; c < end; ++c) {
       const Status s = states_[c].status;
       if (s == Status::Running) {
@@ -328,6 +352,7 @@ class Executor {
   [[gnu::noinline]] Status timeout(std::uint32_t id) {
     const Node& n = nodes_[id];
     NodeState& st = states_[id];
+    read_time_ = true;
     if (st.status != Status::Running) {
       st.counter = ctx_.now_ms;
     } else if (n.arg != 0 && ctx_.now_ms - st.counter >= n.arg) {
@@ -345,7 +370,7 @@ class Executor {
 
   Status condition(const Node& n) const {
     const ConditionSpec& c = conditions_[n.arg];
-    const real v = ctx_.features[c.feature];
+    const real v = features_[c.feature];
     bool holds = false;  // NaN compares false everywhere: every condition on it fails
     switch (c.op) {
       case CompareOp::IsTrue:
@@ -394,19 +419,31 @@ class Executor {
 
   const Node* nodes_;
   const ConditionSpec* conditions_;
+  const real* features_;  // ctx.features: one load less per condition
   NodeState* states_;
   const TickContext& ctx_;
+  TraceLog* trace_;  // ctx.trace, or null when it holds no events
+  std::uint32_t cycle_;
   std::uint16_t fresh_ = 0;            // requests made in this tick: request_seq + 1 .. + fresh_
   std::uint32_t pending_ = kNoAction;  // Action node of the latest live request of this tick
+  bool read_time_ = false;             // a Timeout was ticked: this tick read ctx.now_ms
 };
+
+// tick(); *read_time tells whether it read ctx.now_ms (ticked a Timeout).
+[[gnu::always_inline]] inline Status tick_reading(const Model& model, NodeState* states,
+                                                  const TickContext& ctx, bool* read_time) {
+  Executor ex(model, states, ctx);
+  const Status root = ex.tick_root();
+  ex.commit_slot(model.node_count);
+  *read_time = ex.read_time();
+  return root;
+}
 
 }  // namespace
 
 Status tick(const Model& model, NodeState* states, const TickContext& ctx) {
-  Executor ex(model, states, ctx);
-  const Status root = ex.tick(0);
-  ex.commit_slot(model.node_count);
-  return root;
+  bool read_time = false;
+  return tick_reading(model, states, ctx, &read_time);
 }
 
 namespace {
@@ -435,31 +472,20 @@ void remember_inputs(const Model& model, const TickContext& ctx, TickMemo& m) {
   std::memcpy(m.features, ctx.features, sizeof(real) * model.feature_count);
 }
 
-// Events pushed to `log` since it held `size` events with `dropped` overwritten.
-std::uint32_t pushed_since(const TraceLog& log, std::uint16_t size, std::uint32_t dropped) {
-  return (log.size - size) + (log.dropped - dropped);
-}
-
 // The event pushed just before the newest `count` is a NodeStatus stamped `cycle`, or it may be
 // (the tick's own events overwrote it). `size_before`: the log's size before those events.
 bool status_before(const TraceLog& log, std::uint32_t count, std::uint32_t cycle,
                    std::uint16_t size_before) {
   if (size_before == 0) return false;  // nothing before them
-  if (count >= log.size) return true;  // overwritten: cannot tell
-  const TraceEvent& e = log.at(static_cast<std::uint16_t>(log.size - count - 1));
+  const std::uint16_t size = log.size();
+  if (count >= size) return true;  // overwritten: cannot tell
+  const TraceEvent& e = log.at(static_cast<std::uint16_t>(size - count - 1));
   return e.kind == TraceKind::NodeStatus && e.cycle == cycle;
 }
 
 bool same_owner_and_counts(const ActionSlot& a, const ActionSlot& b) {
   return a.requested == b.requested && a.node == b.node && a.request_seq == b.request_seq &&
          a.started == b.started && a.halted == b.halted;
-}
-
-bool has_timeout(const Model& model) {
-  for (std::uint32_t i = 0; i < model.node_count; ++i) {
-    if (model.nodes[i].kind == NodeKind::Timeout) return true;
-  }
-  return false;
 }
 
 }  // namespace
@@ -481,28 +507,20 @@ Status tick_memo(const Model& model, NodeState* states, const TickContext& ctx, 
   std::memcpy(memo.before, states, bytes);
   remember_inputs(model, ctx, memo);
   const ActionSlot slot_before = *ctx.slot;
-  const std::uint16_t trace_size = ctx.trace != nullptr ? ctx.trace->size : 0;
-  const std::uint32_t trace_dropped = ctx.trace != nullptr ? ctx.trace->dropped : 0;
+  const std::uint16_t trace_size = ctx.trace != nullptr ? ctx.trace->size() : 0;
+  const std::uint32_t trace_pushed = ctx.trace != nullptr ? ctx.trace->pushed : 0;
 
-  memo.root = tick(model, states, ctx);
+  memo.root = tick_reading(model, states, ctx, &memo.reads_time);
 
   memo.fixed_point =
       same_owner_and_counts(*ctx.slot, slot_before) && std::memcmp(states, memo.before, bytes) == 0;
   memo.event_count = 0;
   if (memo.fixed_point && ctx.trace != nullptr) {
-    memo.event_count = pushed_since(*ctx.trace, trace_size, trace_dropped);
+    memo.event_count = ctx.trace->pushed - trace_pushed;
     // A TickRepeat names the repeated events by their cycle stamp, so a tick whose stamp
     // NodeStatus events before it already carry (another tick in the same cycle) is not repeated.
     memo.fixed_point = memo.event_count == 0 ||
                        !status_before(*ctx.trace, memo.event_count, ctx.cycle, trace_size);
-  }
-  // Whether now_ms is an input: needed only when the next tick may skip, and computed once per
-  // node table (the tables are constant).
-  if (memo.fixed_point &&
-      (memo.time_checked_for != model.nodes || memo.time_checked_count != model.node_count)) {
-    memo.reads_time = has_timeout(model);
-    memo.time_checked_for = model.nodes;
-    memo.time_checked_count = model.node_count;
   }
   return memo.root;
 }
@@ -510,7 +528,6 @@ Status tick_memo(const Model& model, NodeState* states, const TickContext& ctx, 
 void forget(TickMemo& memo) {
   memo.fixed_point = false;
   memo.event_count = 0;
-  memo.time_checked_for = nullptr;
 }
 
 void halt(const Model& model, NodeState* states, const TickContext& ctx) {
