@@ -124,9 +124,18 @@ class Executor {
                                                         timeout_of,
                                                         leaf,
                                                         leaf};
-  static_assert(static_cast<int>(NodeKind::Timeout) == 8 &&
-                    static_cast<int>(NodeKind::Action) == kNodeKindCount - 1,
-                "kHandlers follows NodeKind's order");
+  static_assert(static_cast<int>(NodeKind::Sequence) == 0 &&
+                    static_cast<int>(NodeKind::Fallback) == 1 &&
+                    static_cast<int>(NodeKind::Parallel) == 2 &&
+                    static_cast<int>(NodeKind::ReactiveSequence) == 3 &&
+                    static_cast<int>(NodeKind::ReactiveFallback) == 4 &&
+                    static_cast<int>(NodeKind::SequenceWithMemory) == 5 &&
+                    static_cast<int>(NodeKind::Inverter) == 6 &&
+                    static_cast<int>(NodeKind::RetryUntilSuccessful) == 7 &&
+                    static_cast<int>(NodeKind::Timeout) == 8 &&
+                    static_cast<int>(NodeKind::Condition) == 9 &&
+                    static_cast<int>(NodeKind::Action) == 10 && kNodeKindCount == 11,
+                "kHandlers follows NodeKind's order, one entry per kind");
 
   Status tick_inner(std::uint32_t id, NodeKind kind) {
     return kHandlers[static_cast<std::uint8_t>(kind)](*this, id);
