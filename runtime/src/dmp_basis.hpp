@@ -58,29 +58,40 @@ inline real basis_q(real s, real c, real h) {
   return h * d * d;
 }
 
-// dims[d].acc = sum_j w_d[j] psi[j] for six dimensions (a 3-D position and the orientation, the
-// common pose) in one pass over a window of one chunk: each psi is loaded once and the loop
-// overhead paid once, not twice as in two passes of three (accumulate 767 -> 685 instructions on
-// the learned scoop model, callgrind). Each sum adds in the same order as the general loop: the
-// results are the same bit for bit.
-inline void dots6(DmpDim* dims, const real* w, std::uint32_t stride, const real* psi,
-                  std::uint32_t count) {
+// psi~_j = exp(q_min - q_j) of the squared distances q in buf[0..count) (zero beyond the cutoff)
+// and dims[d].acc = sum_j w_d[j] psi~_j for six dimensions (a 3-D position and the orientation,
+// the common pose), in one pass over a window of one chunk: each psi~ is used while in a register
+// and the loop overhead paid once (accumulate 685 -> 654 instructions on the learned scoop model,
+// callgrind). Returns sum_j psi~_j. Every sum adds in the same order as the general loop
+// (relative_gaussians, then dots): the results are the same bit for bit.
+inline real gaussian_dots6(DmpDim* dims, const real* w, std::uint32_t stride, const real* q,
+                           std::uint32_t count, real q_min) {
   const real* w1 = w + stride;
   const real* w2 = w1 + stride;
   const real* w3 = w2 + stride;
   const real* w4 = w3 + stride;
   const real* w5 = w4 + stride;
-  real a[6] = {0, 0, 0, 0, 0, 0};
+  real sum = 0;
+  real a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0;
   for (std::uint32_t j = 0; j < count; ++j) {
-    const real p = psi[j];
-    a[0] += w[j] * p;
-    a[1] += w1[j] * p;
-    a[2] += w2[j] * p;
-    a[3] += w3[j] * p;
-    a[4] += w4[j] * p;
-    a[5] += w5[j] * p;
+    const real rel = q[j] - q_min;
+    if (!(rel <= kDmpBasisCutoff)) continue;  // psi~ = 0: x + (+-0) is x, no sum here is -0
+    const real p = exp_neg(rel);
+    sum += p;
+    a0 += w[j] * p;
+    a1 += w1[j] * p;
+    a2 += w2[j] * p;
+    a3 += w3[j] * p;
+    a4 += w4[j] * p;
+    a5 += w5[j] * p;
   }
-  for (int d = 0; d < 6; ++d) dims[d].acc = a[d];
+  dims[0].acc = a0;
+  dims[1].acc = a1;
+  dims[2].acc = a2;
+  dims[3].acc = a3;
+  dims[4].acc = a4;
+  dims[5].acc = a5;
+  return sum;
 }
 
 // dims[d].acc += sum_j w_d[j] psi[j] for every dimension; three dimensions share each psi load.
@@ -129,7 +140,7 @@ inline real relative_gaussians(real* buf, std::uint32_t count, real q_min) {
 // psi~_i = exp(q_min - q_i), q_i = h_i (s - c_i)^2: each Gaussian relative to the largest one in
 // reach, so the ratio never underflows and the sum is >= 1. Bases with q_i - q_min > cutoff count
 // as zero. A window longer than one chunk (wide layouts, see dmp_window_bound) is handled chunk by
-// chunk, recomputing q beyond the first chunk. Six dimensions in one chunk take dots6; every
+// chunk, recomputing q beyond the first chunk. Six dimensions in one chunk take gaussian_dots6; every
 // other case shares one chunk loop that adds to zeroed sums (0 + a is a), so the M4 holds two
 // copies of the exponentials and dot products, not three (flash).
 inline real accumulate(DmpState& st, real s) {
@@ -145,16 +156,15 @@ inline real accumulate(DmpState& st, real s) {
   const std::uint32_t first_chunk = count < kChunk ? count : kChunk;
   for (std::uint32_t j = 0; j < first_chunk; ++j) {
     buf[j] = basis_q(s, c[j], h[j]);
-    q_min = buf[j] < q_min ? buf[j] : q_min;
+    // Ties pick equal values (q is never NaN or -0): written so that x86's minsd works in place.
+    q_min = q_min < buf[j] ? q_min : buf[j];
   }
   for (std::uint32_t j = kChunk; j < count; ++j) {
     const real q = basis_q(s, c[j], h[j]);
-    q_min = q < q_min ? q : q_min;
+    q_min = q_min < q ? q_min : q;
   }
   if (count <= kChunk && st.dim_count == 6) {
-    const real sum = relative_gaussians(buf, count, q_min);
-    dots6(st.dims, w, n, buf, count);
-    return kOne / sum;
+    return kOne / gaussian_dots6(st.dims, w, n, buf, count, q_min);
   }
   for (std::uint8_t d = 0; d < st.dim_count; ++d) {
     st.dims[d].acc = 0;
