@@ -217,15 +217,22 @@ void dmp_step(DmpState& st) {
     detail::update_window(st, s);
     inv_sum = detail::accumulate(st, s);
   }
-  const real p11 = st.phi[0], p12 = st.phi[1], p21 = st.phi[2], p22 = st.phi[3];
-  const real a0 = st.gamma0[0], a1 = st.gamma0[1], b0 = st.gamma1[0], b1 = st.gamma1[1];
+  // The two rows as columns (x's coefficients, z's, ...): x86 then updates x and z as one pair.
+  const real cx[2] = {st.phi[0], st.phi[2]};
+  const real cz[2] = {st.phi[1], st.phi[3]};
+  const real c0[2] = {st.gamma0[0], st.gamma0[1]};
+  const real c1[2] = {st.gamma1[0], st.gamma1[1]};
   for (std::uint8_t i = 0; i < st.dim_count; ++i) {
     DmpDim& dim = st.dims[i];
     const real u_new = detail::input(dim, s, inv_sum);
-    const real x = dim.x;
-    const real z = dim.z;
-    dim.x += p11 * x + p12 * z + a0 * dim.u_prev + b0 * u_new;
-    dim.z += p21 * x + p22 * z + a1 * dim.u_prev + b1 * u_new;
+    const real u = dim.u_prev;
+    const real xz[2] = {dim.x, dim.z};
+    real next[2];
+    for (int r = 0; r < 2; ++r) {
+      next[r] = xz[r] + (cx[r] * xz[0] + cz[r] * xz[1] + c0[r] * u + c1[r] * u_new);
+    }
+    dim.x = next[0];
+    dim.z = next[1];
     dim.y = dim.goal + dim.x;
     dim.u_prev = u_new;
   }

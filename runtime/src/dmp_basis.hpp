@@ -140,8 +140,8 @@ inline real relative_gaussians(real* buf, std::uint32_t count, real q_min) {
 // psi~_i = exp(q_min - q_i), q_i = h_i (s - c_i)^2: each Gaussian relative to the largest one in
 // reach, so the ratio never underflows and the sum is >= 1. Bases with q_i - q_min > cutoff count
 // as zero. A window longer than one chunk (wide layouts, see dmp_window_bound) is handled chunk by
-// chunk, recomputing q beyond the first chunk. Six dimensions in one chunk take gaussian_dots6; every
-// other case shares one chunk loop that adds to zeroed sums (0 + a is a), so the M4 holds two
+// chunk, recomputing q beyond the first chunk. Six dimensions in one chunk take gaussian_dots6;
+// every other case shares one chunk loop that adds to zeroed sums (0 + a is a), so the M4 holds two
 // copies of the exponentials and dot products, not three (flash).
 inline real accumulate(DmpState& st, real s) {
   constexpr std::uint32_t kChunk = 32;
