@@ -54,12 +54,11 @@ DmpError check_start(const DmpSpec& spec, const real* params, const DmpStart& st
 }
 
 // The first step's window and basis sums from the start's constants (out of line: the other
-// steps keep the loop as it was).
+// steps keep the loop as it was). A prepared start left the sums in dims[].acc already.
 [[gnu::noinline]] real first_sums(DmpState& st) {
   const DmpConstants& p = *st.prepared;
   st.basis_lo = p.basis_lo1;
   st.basis_hi = p.basis_hi1;
-  for (std::uint8_t i = 0; i < st.dim_count; ++i) st.dims[i].acc = p.acc1[i];
   return p.inv_sum1;
 }
 
@@ -114,9 +113,10 @@ bool prepared_for(const DmpConstants* p, const DmpSpec& spec, real tau_scale, re
   return p != nullptr && p->spec == &spec && p->tau_scale == tau_scale && p->dt == dt;
 }
 
-// start_constants() from dmp_prepare()'s copy: the same values, bit for bit. Every field is
-// assigned (q_goal by dmp_start) rather than the state zeroed first: zeroing is a 31-word store
-// loop (a memset call on the M4) for fields written again at once.
+// start_constants() from dmp_prepare()'s copy: the same values, bit for bit, except dims[].acc:
+// it holds the first step's sums (acc1, which first_sums() takes), as dmp_start reads the sums at
+// s = 1 from p.acc. Every field is assigned (q_goal by dmp_start) rather than the state zeroed
+// first: zeroing is a 31-word store loop (a memset call on the M4) for fields written again.
 real copy_constants(DmpState& st, DmpDim* dims, const DmpSpec& spec, const real* params,
                     const DmpConstants& p) {
   st.spec = &spec;
@@ -135,7 +135,7 @@ real copy_constants(DmpState& st, DmpDim* dims, const DmpSpec& spec, const real*
   st.t = 0;
   st.steps = 0;
   copy_start_fields(st, p);
-  for (std::uint8_t i = 0; i < st.dim_count; ++i) dims[i].acc = p.acc[i];
+  for (std::uint8_t i = 0; i < st.dim_count; ++i) dims[i].acc = p.acc1[i];
   st.prepared = &p;
   return p.inv_sum;
 }
@@ -178,9 +178,9 @@ DmpError dmp_start(DmpState& st, DmpDim* dims, std::uint8_t dim_capacity, const 
       e != DmpError::Ok) {
     return e;
   }
-  const real inv_sum = prepared_for(start.prepared, spec, start.tau_scale, dt)
-                           ? copy_constants(st, dims, spec, params, *start.prepared)
-                           : start_constants(st, dims, spec, params, start.tau_scale, dt);
+  const bool prepared = prepared_for(start.prepared, spec, start.tau_scale, dt);
+  const real inv_sum = prepared ? copy_constants(st, dims, spec, params, *start.prepared)
+                                : start_constants(st, dims, spec, params, start.tau_scale, dt);
   const real* goal = start.goal_override ? start.goal_override : params + spec.goal_offset;
   for (std::uint8_t i = 0; i < spec.pos_dims; ++i) {
     DmpDim& dim = dims[i];
@@ -198,9 +198,12 @@ DmpError dmp_start(DmpState& st, DmpDim* dims, std::uint8_t dim_capacity, const 
     st.q_goal[0] = kOne;  // the identity: no orientation
     st.q_goal[1] = st.q_goal[2] = st.q_goal[3] = 0;
   }
+  // The sums at s = 1: the prepared ones, or start_constants()'s in dims[].acc.
+  const real* acc0 = prepared ? start.prepared->acc : nullptr;
   for (std::uint8_t i = 0; i < st.dim_count; ++i) {
     dims[i].start_offset = dims[i].y0 - dims[i].goal;
-    dims[i].u_prev = detail::input(dims[i], st.s, inv_sum);
+    const real acc = acc0 != nullptr ? acc0[i] : dims[i].acc;
+    dims[i].u_prev = st.s * (acc * inv_sum + dims[i].start_offset);  // detail::input()
   }
   return DmpError::Ok;
 }
