@@ -185,7 +185,10 @@ void orientation_acceleration(const DmpState& st, real edd[3]) {
 
 }  // namespace
 
-void read_orientation(const DmpState& st, const DmpOutput& out) {
+// Flattened: so3::mul inline, so that e, e' and the theta functions stay in registers across the
+// product instead of being spilled around a call (read_orientation + mul 284 -> 259 instructions
+// a cycle on x86, +28 B of M4 flash). half_angle and log_scale stay out of line (noinline).
+[[gnu::flatten]] void read_orientation(const DmpState& st, const DmpOutput& out) {
   real e[3];
   real ed[3];
   orientation_state(st, e, ed);
