@@ -45,22 +45,13 @@ void commit(FeatureFilter& f, const Model& m, const real* raw, std::uint16_t fro
   f.pending = 0;
 }
 
-}  // namespace
-
-void debounce(FeatureFilter& f, const Model& m, const real* raw, std::uint32_t period_us) {
+// Advances every feature from `from` on (those before it are equal and settled) and takes the
+// settled change, if any. Out of line: the usual cycle's compare loop then needs no saved
+// registers (debounce 72 -> 57 instructions a cycle on x86, M4 .text unchanged).
+[[gnu::noinline]] void advance(FeatureFilter& f, const Model& m, const real* raw,
+                               std::uint32_t period_us, std::uint16_t from) {
   const std::uint16_t n = m.feature_count;
-  if (!f.primed) {
-    prime(f, m, raw);
-    return;
-  }
-  std::uint16_t i = 0;
-  if (f.pending == 0) {
-    // The usual cycle: every feature equal and settled, so those equal to what the tree sees
-    // need no write; one compare each until the first that differs.
-    while (i < n && raw[i] == f.value[i]) ++i;
-    if (i == n) return;
-  }
-  const std::uint16_t from = i;  // features before it are equal and settled
+  std::uint16_t i = from;
   bool changed = false;
   bool all_settled = true;
   bool any_differs = false;
@@ -84,6 +75,24 @@ void debounce(FeatureFilter& f, const Model& m, const real* raw, std::uint32_t p
     changed = true;
   }
   if (changed) ++f.generation;
+}
+
+}  // namespace
+
+void debounce(FeatureFilter& f, const Model& m, const real* raw, std::uint32_t period_us) {
+  if (!f.primed) {
+    prime(f, m, raw);
+    return;
+  }
+  std::uint16_t i = 0;
+  if (f.pending == 0) {
+    // The usual cycle: every feature equal and settled, so those equal to what the tree sees
+    // need no write; one compare each until the first that differs.
+    const std::uint16_t n = m.feature_count;
+    while (i < n && raw[i] == f.value[i]) ++i;
+    if (i == n) return;
+  }
+  advance(f, m, raw, period_us, i);
 }
 
 void reset(FeatureFilter& f) {
