@@ -83,16 +83,10 @@ bool enforce_box(Setpoint& c, const Limits& limits, std::uint8_t n) {
   return hit;
 }
 
-std::uint8_t follow_position(SafetyState& s, const Setpoint& ref, Setpoint& c, const Limits& limits,
-                             std::uint8_t n, real dt) {
-  const real max_step = limits.max_speed * dt;
-  if (s.on_track_position &&
-      detail::distance2(ref.position, c.position, n) <= max_step * max_step &&
-      inside_box(ref.position, limits, n) &&
-      passes(c.velocity, ref.velocity, ref.acceleration, n, limits.max_speed,
-             limits.max_acceleration, dt)) {
-    return kLimitNone;
-  }
+// The command chases the reference position within the limits. Out of line, as
+// chase_orientation(): the cycle whose reference passes then saves no registers for it.
+[[gnu::noinline]] std::uint8_t chase_position(SafetyState& s, const Setpoint& ref, Setpoint& c,
+                                              const Limits& limits, std::uint8_t n, real dt) {
   real e[kMaxPosDims];
   for (std::uint8_t i = 0; i < n; ++i) e[i] = ref.position[i] - c.position[i];
   const real distance = norm(e, n);
@@ -111,6 +105,19 @@ std::uint8_t follow_position(SafetyState& s, const Setpoint& ref, Setpoint& c, c
   return static_cast<std::uint8_t>(kLimitSpeed | (hit ? kLimitBox : 0));
 }
 
+std::uint8_t follow_position(SafetyState& s, const Setpoint& ref, Setpoint& c, const Limits& limits,
+                             std::uint8_t n, real dt) {
+  const real max_step = limits.max_speed * dt;
+  if (s.on_track_position &&
+      detail::distance2(ref.position, c.position, n) <= max_step * max_step &&
+      inside_box(ref.position, limits, n) &&
+      passes(c.velocity, ref.velocity, ref.acceleration, n, limits.max_speed,
+             limits.max_acceleration, dt)) {
+    return kLimitNone;
+  }
+  return chase_position(s, ref, c, limits, n, dt);
+}
+
 // True when the orientation part of the reference can be taken as it is.
 bool orientation_passes(const SafetyState& s, const Setpoint& ref, const Setpoint& c,
                         const Limits& limits, real dt) {
@@ -126,8 +133,8 @@ bool orientation_passes(const SafetyState& s, const Setpoint& ref, const Setpoin
 }
 
 // Chases the reference orientation from the command c (in place).
-void chase_orientation(SafetyState& s, const Setpoint& ref, Setpoint& c, const Limits& limits,
-                       real dt) {
+[[gnu::noinline]] void chase_orientation(SafetyState& s, const Setpoint& ref, Setpoint& c,
+                                         const Limits& limits, real dt) {
   // Rotation (world frame) that takes the command to the reference.
   real e[3];
   so3::log_error(ref.quaternion, c.quaternion, e);
