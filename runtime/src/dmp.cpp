@@ -169,6 +169,8 @@ DmpError dmp_prepare(DmpConstants& out, const DmpSpec& spec, const real* params,
   out.basis_lo1 = st.basis_lo;
   out.basis_hi1 = st.basis_hi;
   for (std::uint8_t i = 0; i < st.dim_count; ++i) out.acc1[i] = scratch[i].acc;
+  out.goal_ready = spec.has_orientation &&
+                   detail::unit_quaternion(params + spec.goal_offset + spec.pos_dims, out.q_goal);
   return DmpError::Ok;
 }
 
@@ -190,7 +192,8 @@ DmpError dmp_start(DmpState& st, DmpDim* dims, std::uint8_t dim_capacity, const 
     dim.x = dim.y - dim.goal;
   }
   if (spec.has_orientation) {
-    if (const DmpError e = detail::start_orientation(st, spec, goal + spec.pos_dims, start);
+    if (const DmpError e =
+            detail::start_orientation(st, spec, goal + spec.pos_dims, prepared, start);
         e != DmpError::Ok) {
       return e;
     }

@@ -18,9 +18,15 @@ inline constexpr real kHalf = real(0.5);
 void compute_transition(DmpState& st, real alpha, real dt);
 
 // Sets the orientation dims from start.quaternion and start.angular_velocity and st.q_goal from
-// goal_q (w, x, y, z); BadStart for a zero or non-finite quaternion (dmp_so3.cpp).
-DmpError start_orientation(DmpState& st, const DmpSpec& spec, const real* goal_q,
+// goal_q (w, x, y, z) normalised: the prepared start's q_goal when `prepared` (start.prepared is
+// for this start), it is goal_ready and the goal is not overridden (the same values, bit for
+// bit); BadStart for a zero or non-finite quaternion (dmp_so3.cpp).
+DmpError start_orientation(DmpState& st, const DmpSpec& spec, const real* goal_q, bool prepared,
                            const DmpStart& start);
+
+// so3::normalised(q, out), out of line (dmp_so3.cpp): the one copy of it in the DMP's flash, for
+// the start quaternion, the goal and dmp_prepare()'s unit goal.
+bool unit_quaternion(const real* q, real* out);
 
 // The quaternion, angular velocity and angular acceleration of the orientation dims (dmp_so3.cpp).
 void read_orientation(const DmpState& st, const DmpOutput& out);

@@ -136,11 +136,20 @@ void omega_to_edot(const real e[3], const real omega[3], real edot[3]) {
 
 }  // namespace
 
+[[gnu::noinline]] bool unit_quaternion(const real* q, real* out) {
+  return so3::normalised(q, out);
+}
+
 // Orientation dims: e0 = 2 log(q_goal conj(q0)) the short way, de0/dt from omega0.
-DmpError start_orientation(DmpState& st, const DmpSpec& spec, const real* goal_q,
+DmpError start_orientation(DmpState& st, const DmpSpec& spec, const real* goal_q, bool prepared,
                            const DmpStart& start) {
   real q0[4];
-  if (!so3::normalised(start.quaternion, q0) || !so3::normalised(goal_q, st.q_goal)) {
+  if (!unit_quaternion(start.quaternion, q0)) {
+    return DmpError::BadStart;
+  }
+  if (prepared && start.goal_override == nullptr && start.prepared->goal_ready) {
+    for (int i = 0; i < 4; ++i) st.q_goal[i] = start.prepared->q_goal[i];
+  } else if (!unit_quaternion(goal_q, st.q_goal)) {
     return DmpError::BadStart;
   }
   real e0[3];

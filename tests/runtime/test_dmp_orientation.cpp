@@ -5,6 +5,7 @@
 #include <array>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "test_dmp_reference.hpp"
@@ -248,4 +249,96 @@ TEST_CASE("starting from a quaternion and angular velocity reads them back", "[d
     const Eigen::Vector3d e0(dims[1].y, dims[1 + 1].y, dims[1 + 2].y);
     CHECK(e0.norm() == Approx(rotation_angle(qs, goal)).margin(kFloat ? 1e-6 : 1e-12));
   }
+}
+
+namespace {
+
+// Every field of two DMP states that a step or a read uses, compared bit for bit.
+bool same_state(const DmpState& a, const DmpState& b) {
+  if (a.dim_count != b.dim_count || std::memcmp(a.q_goal, b.q_goal, sizeof a.q_goal) != 0 ||
+      a.s != b.s || a.steps != b.steps) {
+    return false;
+  }
+  for (int i = 0; i < a.dim_count; ++i) {
+    const DmpDim& x = a.dims[i];
+    const DmpDim& y = b.dims[i];
+    const real u[] = {x.y, x.x, x.z, x.y0, x.goal, x.u_prev, x.start_offset};
+    const real v[] = {y.y, y.x, y.z, y.y0, y.goal, y.u_prev, y.start_offset};
+    if (std::memcmp(u, v, sizeof u) != 0) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+// dmp_prepare() stores the model's goal orientation normalised; a start with those constants takes
+// it instead of normalising the goal again, and must be the plain start bit for bit: the state
+// after the start and every sample of 300 steps. A goal override is normalised at the start
+// (the prepared goal is not its goal); a zero goal is not prepared and still refused.
+TEST_CASE("a prepared start takes the prepared unit goal: the same start bit for bit",
+          "[dmp][orientation][prepare]") {
+  const auto unit = axis_angle(1.2, {1, -0.5, 0.3});
+  const double scale = 1.7;  // a goal that is not unit: the normalisation changes it
+  const TestDmp d = make_geometric_dmp(
+      1, true, 20, 5, kK, 1,
+      {0.3, scale * unit[0], scale * unit[1], scale * unit[2], scale * unit[3]}, 0.2);
+  const real dt = real(1e-3);
+  btdmp::rt::DmpConstants k;
+  DmpDim scratch[4];
+  REQUIRE(btdmp::rt::dmp_prepare(k, d.spec, d.params.data(), 1, dt, scratch, 4) == DmpError::Ok);
+  REQUIRE(k.goal_ready);
+  // The stored goal: the demonstrated rotation, unit length (against the unscaled axis-angle).
+  for (int i = 0; i < 4; ++i) CHECK(k.q_goal[i] == Approx(unit[i]).margin(kFloat ? 1e-6 : 1e-15));
+
+  const real y0[1] = {real(-0.1)};
+  const auto q0 = axis_angle(2.5, {0.2, 1, -0.4});
+  const real w0[3] = {real(0.7), real(-1.1), real(0.4)};
+  const auto other = axis_angle(-0.8, {0, 0, 1});
+  const real override_goal[5] = {real(0.5), other[0], other[1], other[2], other[3]};
+  for (const bool overridden : {false, true}) {
+    CAPTURE(overridden);
+    DmpStart plain = start_pose(y0, q0.data(), w0);
+    plain.goal_override = overridden ? override_goal : nullptr;
+    DmpStart fast = plain;
+    fast.prepared = &k;
+    DmpState a{};
+    DmpState b{};
+    DmpDim da[4];
+    DmpDim db[4];
+    REQUIRE(btdmp::rt::dmp_start(a, da, 4, d.spec, d.params.data(), plain, dt) == DmpError::Ok);
+    REQUIRE(btdmp::rt::dmp_start(b, db, 4, d.spec, d.params.data(), fast, dt) == DmpError::Ok);
+    REQUIRE(b.prepared == &k);  // the constants were taken
+    CHECK(same_state(a, b));
+    if (overridden) CHECK(std::fabs(b.q_goal[3]) == Approx(std::fabs(other[3])).margin(1e-6));
+    for (int step = 0; step < 300; ++step) {
+      btdmp::rt::dmp_step(a);
+      btdmp::rt::dmp_step(b);
+      real qa[4], wa[3], aa[3], qb[4], wb[3], ab[3];
+      btdmp::rt::dmp_read(a, {nullptr, nullptr, nullptr, qa, wa, aa});
+      btdmp::rt::dmp_read(b, {nullptr, nullptr, nullptr, qb, wb, ab});
+      INFO("step " << step);
+      REQUIRE(std::memcmp(qa, qb, sizeof qa) == 0);
+      REQUIRE(std::memcmp(wa, wb, sizeof wa) == 0);
+      REQUIRE(std::memcmp(aa, ab, sizeof aa) == 0);
+    }
+    CHECK(same_state(a, b));
+  }
+
+  // A zero goal quaternion: nothing to prepare, and the start refuses it as the plain one does.
+  TestDmp zero = d;
+  for (int i = 1; i < 5; ++i) zero.params[zero.spec.goal_offset + static_cast<std::size_t>(i)] = 0;
+  REQUIRE(btdmp::rt::dmp_prepare(k, zero.spec, zero.params.data(), 1, dt, scratch, 4) ==
+          DmpError::Ok);
+  CHECK_FALSE(k.goal_ready);
+  DmpStart fast = start_pose(y0, q0.data(), w0);
+  fast.prepared = &k;
+  DmpState st{};
+  DmpDim dims[4];
+  CHECK(btdmp::rt::dmp_start(st, dims, 4, zero.spec, zero.params.data(), fast, dt) ==
+        DmpError::BadStart);
+  // Position only: no goal orientation to prepare.
+  const TestDmp pos = make_geometric_dmp(2, false, 10, 5, kK, 1, {0.1, 0.2}, 0.2);
+  REQUIRE(btdmp::rt::dmp_prepare(k, pos.spec, pos.params.data(), 1, dt, scratch, 4) ==
+          DmpError::Ok);
+  CHECK_FALSE(k.goal_ready);
 }

@@ -87,6 +87,11 @@ struct DmpConstants {
   std::uint16_t basis_lo1 = 0, basis_hi1 = 0;
   real inv_sum1 = 0;
   real acc1[kMaxPosDims + 3] = {};
+  // The model's goal orientation normalised (so3::normalised), when goal_ready: a start without a
+  // goal override takes it instead of normalising the goal again. Set by dmp_prepare(); a table
+  // that leaves goal_ready false (the generated ones, so far) costs each start the normalisation.
+  real q_goal[4] = {};
+  bool goal_ready = false;
 };
 
 // The integration step of a control period in whole microseconds, as init() computes it; generated
