@@ -113,10 +113,10 @@ bool prepared_for(const DmpConstants* p, const DmpSpec& spec, real tau_scale, re
   return p != nullptr && p->spec == &spec && p->tau_scale == tau_scale && p->dt == dt;
 }
 
-// start_constants() from dmp_prepare()'s copy: the same values, bit for bit, except dims[].acc:
-// it holds the first step's sums (acc1, which first_sums() takes), as dmp_start reads the sums at
-// s = 1 from p.acc. Every field is assigned (q_goal by dmp_start) rather than the state zeroed
-// first: zeroing is a 31-word store loop (a memset call on the M4) for fields written again.
+// start_constants() from dmp_prepare()'s copy: the same values, bit for bit, except dims[].acc,
+// which dmp_start sets to the first step's sums (acc1, which first_sums() takes); it reads the
+// sums at s = 1 from p.acc. Every field is assigned (q_goal by dmp_start) rather than the state
+// zeroed first: zeroing is a 31-word store loop (a memset call on the M4) for fields written again.
 real copy_constants(DmpState& st, DmpDim* dims, const DmpSpec& spec, const real* params,
                     const DmpConstants& p) {
   st.spec = &spec;
@@ -135,7 +135,6 @@ real copy_constants(DmpState& st, DmpDim* dims, const DmpSpec& spec, const real*
   st.t = 0;
   st.steps = 0;
   copy_start_fields(st, p);
-  for (std::uint8_t i = 0; i < st.dim_count; ++i) dims[i].acc = p.acc1[i];
   st.prepared = &p;
   return p.inv_sum;
 }
@@ -201,12 +200,21 @@ DmpError dmp_start(DmpState& st, DmpDim* dims, std::uint8_t dim_capacity, const 
     st.q_goal[0] = kOne;  // the identity: no orientation
     st.q_goal[1] = st.q_goal[2] = st.q_goal[3] = 0;
   }
-  // The sums at s = 1: the prepared ones, or start_constants()'s in dims[].acc.
-  const real* acc0 = prepared ? start.prepared->acc : nullptr;
+  // The sums at s = 1 (u_prev) and those dims[].acc keeps: the prepared ones (the first step's,
+  // which first_sums() then leaves in place), or start_constants()'s, copied out of dims[].acc.
+  real own[kMaxPosDims + 3];
+  const real* acc_s1 = own;
+  const real* acc_kept = own;
+  if (prepared) {
+    acc_s1 = start.prepared->acc;
+    acc_kept = start.prepared->acc1;
+  } else {
+    for (std::uint8_t i = 0; i < st.dim_count; ++i) own[i] = dims[i].acc;
+  }
   for (std::uint8_t i = 0; i < st.dim_count; ++i) {
     dims[i].start_offset = dims[i].y0 - dims[i].goal;
-    const real acc = acc0 != nullptr ? acc0[i] : dims[i].acc;
-    dims[i].u_prev = st.s * (acc * inv_sum + dims[i].start_offset);  // detail::input()
+    dims[i].u_prev = st.s * (acc_s1[i] * inv_sum + dims[i].start_offset);  // detail::input()
+    dims[i].acc = acc_kept[i];
   }
   return DmpError::Ok;
 }
