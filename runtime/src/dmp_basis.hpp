@@ -61,36 +61,33 @@ inline real basis_q(real s, real c, real h) {
 // psi~_j = exp(q_min - q_j) of the squared distances q in buf[0..count) (zero beyond the cutoff)
 // and dims[d].acc = sum_j w_d[j] psi~_j for six dimensions (a 3-D position and the orientation,
 // the common pose), in one pass over a window of one chunk: each psi~ is used while in a register
-// and the loop overhead paid once (accumulate 685 -> 654 instructions on the learned scoop model,
+// and the loop overhead paid once (accumulate 685 -> 638 instructions on the learned scoop model,
 // callgrind). Returns sum_j psi~_j. Every sum adds in the same order as the general loop
-// (relative_gaussians, then dots): the results are the same bit for bit.
-inline real gaussian_dots6(DmpDim* dims, const real* w, std::uint32_t stride, const real* q,
-                           std::uint32_t count, real q_min) {
+// (relative_gaussians, then dots): the results are the same bit for bit. The sums are an array
+// and psi~ is selected, not branched around: g++ then adds the six in pairs (SSE2); always
+// inline, as g++ otherwise calls it out of line (more instructions, not fewer).
+[[gnu::always_inline]] inline real gaussian_dots6(DmpDim* dims, const real* w, std::uint32_t stride,
+                                                  const real* q, std::uint32_t count, real q_min) {
   const real* w1 = w + stride;
   const real* w2 = w1 + stride;
   const real* w3 = w2 + stride;
   const real* w4 = w3 + stride;
   const real* w5 = w4 + stride;
   real sum = 0;
-  real a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0;
+  real a[6] = {0, 0, 0, 0, 0, 0};
   for (std::uint32_t j = 0; j < count; ++j) {
     const real rel = q[j] - q_min;
-    if (!(rel <= kDmpBasisCutoff)) continue;  // psi~ = 0: x + (+-0) is x, no sum here is -0
-    const real p = exp_neg(rel);
+    const real e = exp_neg(rel < kDmpBasisCutoff ? rel : kDmpBasisCutoff);
+    const real p = rel <= kDmpBasisCutoff ? e : real(0);
     sum += p;
-    a0 += w[j] * p;
-    a1 += w1[j] * p;
-    a2 += w2[j] * p;
-    a3 += w3[j] * p;
-    a4 += w4[j] * p;
-    a5 += w5[j] * p;
+    a[0] += w[j] * p;
+    a[1] += w1[j] * p;
+    a[2] += w2[j] * p;
+    a[3] += w3[j] * p;
+    a[4] += w4[j] * p;
+    a[5] += w5[j] * p;
   }
-  dims[0].acc = a0;
-  dims[1].acc = a1;
-  dims[2].acc = a2;
-  dims[3].acc = a3;
-  dims[4].acc = a4;
-  dims[5].acc = a5;
+  for (int d = 0; d < 6; ++d) dims[d].acc = a[d];
   return sum;
 }
 
