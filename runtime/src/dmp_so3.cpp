@@ -174,13 +174,17 @@ DmpError start_orientation(DmpState& st, const DmpSpec& spec, const real* goal_q
 
 namespace {
 
-// e and de/dt of the orientation dims.
+// e and de/dt of the orientation dims. Unrolled: as a loop, g++ -O2 stores them to the stack and
+// loads them back.
 void orientation_state(const DmpState& st, real e[3], real ed[3]) {
-  for (int i = 0; i < 3; ++i) {
-    const DmpDim& dim = st.dims[st.spec->pos_dims + i];
-    e[i] = dim.y;
-    ed[i] = dim.z * st.inv_tau;
-  }
+  const DmpDim* dim = st.dims + st.spec->pos_dims;
+  const real inv_tau = st.inv_tau;
+  e[0] = dim[0].y;
+  e[1] = dim[1].y;
+  e[2] = dim[2].y;
+  ed[0] = dim[0].z * inv_tau;
+  ed[1] = dim[1].z * inv_tau;
+  ed[2] = dim[2].z * inv_tau;
 }
 
 // d2e/dt2 of the orientation dims (only the angular acceleration needs it).
