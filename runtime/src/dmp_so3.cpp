@@ -141,8 +141,10 @@ void omega_to_edot(const real e[3], const real omega[3], real edot[3]) {
 }
 
 // Orientation dims: e0 = 2 log(q_goal conj(q0)) the short way, de0/dt from omega0.
-DmpError start_orientation(DmpState& st, const DmpSpec& spec, const real* goal_q, bool prepared,
-                           const DmpStart& start) {
+// Flattened like read_orientation: the log error (and its product) inline; left to itself g++
+// calls log_error out of line (O1's switch 4418 -> 4359 instructions, M4 -8 B).
+[[gnu::flatten]] DmpError start_orientation(DmpState& st, const DmpSpec& spec, const real* goal_q,
+                                            bool prepared, const DmpStart& start) {
   real q0[4];
   if (!unit_quaternion(start.quaternion, q0)) {
     return DmpError::BadStart;
