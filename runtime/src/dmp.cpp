@@ -54,12 +54,11 @@ DmpError check_start(const DmpSpec& spec, const real* params, const DmpStart& st
 }
 
 // The first step's window and basis sums from the start's constants (out of line: the other
-// steps keep the loop as it was).
+// steps keep the loop as it was). A prepared start left the sums in dims[].acc already.
 [[gnu::noinline]] real first_sums(DmpState& st) {
   const DmpConstants& p = *st.prepared;
   st.basis_lo = p.basis_lo1;
   st.basis_hi = p.basis_hi1;
-  for (std::uint8_t i = 0; i < st.dim_count; ++i) st.dims[i].acc = p.acc1[i];
   return p.inv_sum1;
 }
 
@@ -114,9 +113,10 @@ bool prepared_for(const DmpConstants* p, const DmpSpec& spec, real tau_scale, re
   return p != nullptr && p->spec == &spec && p->tau_scale == tau_scale && p->dt == dt;
 }
 
-// start_constants() from dmp_prepare()'s copy: the same values, bit for bit. Every field is
-// assigned (q_goal by dmp_start) rather than the state zeroed first: zeroing is a 31-word store
-// loop (a memset call on the M4) for fields written again at once.
+// start_constants() from dmp_prepare()'s copy: the same values, bit for bit, except dims[].acc,
+// which dmp_start sets to the first step's sums (acc1, which first_sums() takes); it reads the
+// sums at s = 1 from p.acc. Every field is assigned (q_goal by dmp_start) rather than the state
+// zeroed first: zeroing is a 31-word store loop (a memset call on the M4) for fields written again.
 real copy_constants(DmpState& st, DmpDim* dims, const DmpSpec& spec, const real* params,
                     const DmpConstants& p) {
   st.spec = &spec;
@@ -135,7 +135,6 @@ real copy_constants(DmpState& st, DmpDim* dims, const DmpSpec& spec, const real*
   st.t = 0;
   st.steps = 0;
   copy_start_fields(st, p);
-  for (std::uint8_t i = 0; i < st.dim_count; ++i) dims[i].acc = p.acc[i];
   st.prepared = &p;
   return p.inv_sum;
 }
@@ -169,6 +168,8 @@ DmpError dmp_prepare(DmpConstants& out, const DmpSpec& spec, const real* params,
   out.basis_lo1 = st.basis_lo;
   out.basis_hi1 = st.basis_hi;
   for (std::uint8_t i = 0; i < st.dim_count; ++i) out.acc1[i] = scratch[i].acc;
+  out.goal_ready = spec.has_orientation &&
+                   detail::unit_quaternion(params + spec.goal_offset + spec.pos_dims, out.q_goal);
   return DmpError::Ok;
 }
 
@@ -178,9 +179,9 @@ DmpError dmp_start(DmpState& st, DmpDim* dims, std::uint8_t dim_capacity, const 
       e != DmpError::Ok) {
     return e;
   }
-  const real inv_sum = prepared_for(start.prepared, spec, start.tau_scale, dt)
-                           ? copy_constants(st, dims, spec, params, *start.prepared)
-                           : start_constants(st, dims, spec, params, start.tau_scale, dt);
+  const bool prepared = prepared_for(start.prepared, spec, start.tau_scale, dt);
+  const real inv_sum = prepared ? copy_constants(st, dims, spec, params, *start.prepared)
+                                : start_constants(st, dims, spec, params, start.tau_scale, dt);
   const real* goal = start.goal_override ? start.goal_override : params + spec.goal_offset;
   for (std::uint8_t i = 0; i < spec.pos_dims; ++i) {
     DmpDim& dim = dims[i];
@@ -190,7 +191,8 @@ DmpError dmp_start(DmpState& st, DmpDim* dims, std::uint8_t dim_capacity, const 
     dim.x = dim.y - dim.goal;
   }
   if (spec.has_orientation) {
-    if (const DmpError e = detail::start_orientation(st, spec, goal + spec.pos_dims, start);
+    if (const DmpError e =
+            detail::start_orientation(st, spec, goal + spec.pos_dims, prepared, start);
         e != DmpError::Ok) {
       return e;
     }
@@ -198,9 +200,21 @@ DmpError dmp_start(DmpState& st, DmpDim* dims, std::uint8_t dim_capacity, const 
     st.q_goal[0] = kOne;  // the identity: no orientation
     st.q_goal[1] = st.q_goal[2] = st.q_goal[3] = 0;
   }
+  // The sums at s = 1 (u_prev) and those dims[].acc keeps: the prepared ones (the first step's,
+  // which first_sums() then leaves in place), or start_constants()'s, copied out of dims[].acc.
+  real own[kMaxPosDims + 3];
+  const real* acc_s1 = own;
+  const real* acc_kept = own;
+  if (prepared) {
+    acc_s1 = start.prepared->acc;
+    acc_kept = start.prepared->acc1;
+  } else {
+    for (std::uint8_t i = 0; i < st.dim_count; ++i) own[i] = dims[i].acc;
+  }
   for (std::uint8_t i = 0; i < st.dim_count; ++i) {
     dims[i].start_offset = dims[i].y0 - dims[i].goal;
-    dims[i].u_prev = detail::input(dims[i], st.s, inv_sum);
+    dims[i].u_prev = st.s * (acc_s1[i] * inv_sum + dims[i].start_offset);  // detail::input()
+    dims[i].acc = acc_kept[i];
   }
   return DmpError::Ok;
 }
@@ -217,15 +231,22 @@ void dmp_step(DmpState& st) {
     detail::update_window(st, s);
     inv_sum = detail::accumulate(st, s);
   }
-  const real p11 = st.phi[0], p12 = st.phi[1], p21 = st.phi[2], p22 = st.phi[3];
-  const real a0 = st.gamma0[0], a1 = st.gamma0[1], b0 = st.gamma1[0], b1 = st.gamma1[1];
+  // The two rows as columns (x's coefficients, z's, ...): x86 then updates x and z as one pair.
+  const real cx[2] = {st.phi[0], st.phi[2]};
+  const real cz[2] = {st.phi[1], st.phi[3]};
+  const real c0[2] = {st.gamma0[0], st.gamma0[1]};
+  const real c1[2] = {st.gamma1[0], st.gamma1[1]};
   for (std::uint8_t i = 0; i < st.dim_count; ++i) {
     DmpDim& dim = st.dims[i];
     const real u_new = detail::input(dim, s, inv_sum);
-    const real x = dim.x;
-    const real z = dim.z;
-    dim.x += p11 * x + p12 * z + a0 * dim.u_prev + b0 * u_new;
-    dim.z += p21 * x + p22 * z + a1 * dim.u_prev + b1 * u_new;
+    const real u = dim.u_prev;
+    const real xz[2] = {dim.x, dim.z};
+    real next[2];
+    for (int r = 0; r < 2; ++r) {
+      next[r] = xz[r] + (cx[r] * xz[0] + cz[r] * xz[1] + c0[r] * u + c1[r] * u_new);
+    }
+    dim.x = next[0];
+    dim.z = next[1];
     dim.y = dim.goal + dim.x;
     dim.u_prev = u_new;
   }

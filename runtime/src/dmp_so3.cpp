@@ -136,11 +136,22 @@ void omega_to_edot(const real e[3], const real omega[3], real edot[3]) {
 
 }  // namespace
 
+[[gnu::noinline]] bool unit_quaternion(const real* q, real* out) {
+  return so3::normalised(q, out);
+}
+
 // Orientation dims: e0 = 2 log(q_goal conj(q0)) the short way, de0/dt from omega0.
-DmpError start_orientation(DmpState& st, const DmpSpec& spec, const real* goal_q,
-                           const DmpStart& start) {
+// Flattened like read_orientation: the log error (and its product) inline; left to itself g++
+// calls log_error out of line (O1's switch 4418 -> 4359 instructions, M4 -8 B).
+[[gnu::flatten]] DmpError start_orientation(DmpState& st, const DmpSpec& spec, const real* goal_q,
+                                            bool prepared, const DmpStart& start) {
   real q0[4];
-  if (!so3::normalised(start.quaternion, q0) || !so3::normalised(goal_q, st.q_goal)) {
+  if (!unit_quaternion(start.quaternion, q0)) {
+    return DmpError::BadStart;
+  }
+  if (prepared && start.goal_override == nullptr && start.prepared->goal_ready) {
+    for (int i = 0; i < 4; ++i) st.q_goal[i] = start.prepared->q_goal[i];
+  } else if (!unit_quaternion(goal_q, st.q_goal)) {
     return DmpError::BadStart;
   }
   real e0[3];
@@ -165,13 +176,17 @@ DmpError start_orientation(DmpState& st, const DmpSpec& spec, const real* goal_q
 
 namespace {
 
-// e and de/dt of the orientation dims.
+// e and de/dt of the orientation dims. Unrolled: as a loop, g++ -O2 stores them to the stack and
+// loads them back.
 void orientation_state(const DmpState& st, real e[3], real ed[3]) {
-  for (int i = 0; i < 3; ++i) {
-    const DmpDim& dim = st.dims[st.spec->pos_dims + i];
-    e[i] = dim.y;
-    ed[i] = dim.z * st.inv_tau;
-  }
+  const DmpDim* dim = st.dims + st.spec->pos_dims;
+  const real inv_tau = st.inv_tau;
+  e[0] = dim[0].y;
+  e[1] = dim[1].y;
+  e[2] = dim[2].y;
+  ed[0] = dim[0].z * inv_tau;
+  ed[1] = dim[1].z * inv_tau;
+  ed[2] = dim[2].z * inv_tau;
 }
 
 // d2e/dt2 of the orientation dims (only the angular acceleration needs it).
@@ -185,7 +200,10 @@ void orientation_acceleration(const DmpState& st, real edd[3]) {
 
 }  // namespace
 
-void read_orientation(const DmpState& st, const DmpOutput& out) {
+// Flattened: so3::mul inline, so that e, e' and the theta functions stay in registers across the
+// product instead of being spilled around a call (read_orientation + mul 284 -> 259 instructions
+// a cycle on x86, +28 B of M4 flash). half_angle and log_scale stay out of line (noinline).
+[[gnu::flatten]] void read_orientation(const DmpState& st, const DmpOutput& out) {
   real e[3];
   real ed[3];
   orientation_state(st, e, ed);

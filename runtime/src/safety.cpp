@@ -83,16 +83,10 @@ bool enforce_box(Setpoint& c, const Limits& limits, std::uint8_t n) {
   return hit;
 }
 
-std::uint8_t follow_position(SafetyState& s, const Setpoint& ref, Setpoint& c, const Limits& limits,
-                             std::uint8_t n, real dt) {
-  const real max_step = limits.max_speed * dt;
-  if (s.on_track_position &&
-      detail::distance2(ref.position, c.position, n) <= max_step * max_step &&
-      inside_box(ref.position, limits, n) &&
-      passes(c.velocity, ref.velocity, ref.acceleration, n, limits.max_speed,
-             limits.max_acceleration, dt)) {
-    return kLimitNone;
-  }
+// The command chases the reference position within the limits. Out of line, as
+// chase_orientation(): the cycle whose reference passes then saves no registers for it.
+[[gnu::noinline]] std::uint8_t chase_position(SafetyState& s, const Setpoint& ref, Setpoint& c,
+                                              const Limits& limits, std::uint8_t n, real dt) {
   real e[kMaxPosDims];
   for (std::uint8_t i = 0; i < n; ++i) e[i] = ref.position[i] - c.position[i];
   const real distance = norm(e, n);
@@ -111,6 +105,19 @@ std::uint8_t follow_position(SafetyState& s, const Setpoint& ref, Setpoint& c, c
   return static_cast<std::uint8_t>(kLimitSpeed | (hit ? kLimitBox : 0));
 }
 
+std::uint8_t follow_position(SafetyState& s, const Setpoint& ref, Setpoint& c, const Limits& limits,
+                             std::uint8_t n, real dt) {
+  const real max_step = limits.max_speed * dt;
+  if (s.on_track_position &&
+      detail::distance2(ref.position, c.position, n) <= max_step * max_step &&
+      inside_box(ref.position, limits, n) &&
+      passes(c.velocity, ref.velocity, ref.acceleration, n, limits.max_speed,
+             limits.max_acceleration, dt)) {
+    return kLimitNone;
+  }
+  return chase_position(s, ref, c, limits, n, dt);
+}
+
 // True when the orientation part of the reference can be taken as it is.
 bool orientation_passes(const SafetyState& s, const Setpoint& ref, const Setpoint& c,
                         const Limits& limits, real dt) {
@@ -126,8 +133,8 @@ bool orientation_passes(const SafetyState& s, const Setpoint& ref, const Setpoin
 }
 
 // Chases the reference orientation from the command c (in place).
-void chase_orientation(SafetyState& s, const Setpoint& ref, Setpoint& c, const Limits& limits,
-                       real dt) {
+[[gnu::noinline]] void chase_orientation(SafetyState& s, const Setpoint& ref, Setpoint& c,
+                                         const Limits& limits, real dt) {
   // Rotation (world frame) that takes the command to the reference.
   real e[3];
   so3::log_error(ref.quaternion, c.quaternion, e);
@@ -144,6 +151,16 @@ void chase_orientation(SafetyState& s, const Setpoint& ref, Setpoint& c, const L
   so3::turn(c.quaternion, turn);
   for (int i = 0; i < 3; ++i) turn[i] = e[i] - turn[i];
   s.on_track_orientation = norm(turn, 3) <= real(1e-9);
+}
+
+// The reference's angular acceleration as the finite difference of the angular velocities. Plain
+// pointers: indexing the two buffers through the state costs x86 an address computation per
+// element (safety_follow 254 -> 245 instructions a cycle, M4 -12 B).
+void angular_difference(Setpoint& ref, const Setpoint& c, real dt) {
+  real* out = ref.angular_acceleration;
+  const real* w = ref.angular_velocity;
+  const real* w0 = c.angular_velocity;
+  for (int i = 0; i < 3; ++i) out[i] = (w[i] - w0[i]) / dt;
 }
 
 template <typename T, int N>
@@ -197,9 +214,7 @@ std::uint8_t safety_follow(SafetyState& s, const Limits& limits, std::uint8_t po
       if (detail::dot4(c.quaternion, ref.quaternion) < 0) {
         for (int i = 0; i < 4; ++i) ref.quaternion[i] = -ref.quaternion[i];
       }
-      for (int i = 0; i < 3; ++i) {
-        ref.angular_acceleration[i] = (ref.angular_velocity[i] - c.angular_velocity[i]) / dt;
-      }
+      angular_difference(ref, c, dt);
     } else {
       chase_orientation(s, ref, c, limits, dt);
     }
