@@ -316,6 +316,7 @@ bool write_start_constants(std::ostringstream& o, const Tables& t, bool as_float
   const std::vector<rt::DmpConstants> k = start_constants(t, as_float, period_us);
   const auto lit = [&](rt::real v) { return literal(v, as_float); };
   const auto arr = [&](const rt::real* v, std::size_t n) { return literals(v, n, as_float); };
+  const bool exact = as_float == (sizeof(rt::real) == sizeof(float));
   o << "// dmp_prepare() of each DMP for a " << period_us
     << " us period at tau_scale 1 (docs/codegen.md).\n"
     << "constexpr btdmp::rt::DmpConstants kDmpConstants[" << k.size() << "] = {\n";
@@ -332,8 +333,12 @@ bool write_start_constants(std::ostringstream& o, const Tables& t, bool as_float
       << ",\n     .basis_lo = " << c.basis_lo << ", .basis_hi = " << c.basis_hi
       << ", .inv_sum = " << lit(c.inv_sum) << ",\n     .acc = " << arr(c.acc, dims)
       << ",\n     .basis_lo1 = " << c.basis_lo1 << ", .basis_hi1 = " << c.basis_hi1
-      << ", .inv_sum1 = " << lit(c.inv_sum1) << ",\n     .acc1 = " << arr(c.acc1, dims) << "},  // "
-      << i << " " << comment_text(t.dmp_ids[i]) << "\n";
+      << ", .inv_sum1 = " << lit(c.inv_sum1) << ",\n     .acc1 = " << arr(c.acc1, dims);
+    // The unit goal only where it is the target's own normalisation bit for bit (validate()
+    // checks that): not for a float variant computed in double.
+    if (c.goal_ready && exact)
+      o << ",\n     .q_goal = " << arr(c.q_goal, 4) << ", .goal_ready = true";
+    o << "},  // " << i << " " << comment_text(t.dmp_ids[i]) << "\n";
   }
   o << "};\n";
   return true;

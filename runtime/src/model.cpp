@@ -1,8 +1,10 @@
 #include "btdmp/rt/model.hpp"
 
-#include "btdmp/rt/dmp.hpp"
-
 #include <cmath>
+#include <cstring>
+
+#include "btdmp/rt/dmp.hpp"
+#include "dmp_internal.hpp"
 
 namespace btdmp::rt {
 namespace {
@@ -161,7 +163,19 @@ bool window_ok(std::uint16_t lo, std::uint16_t hi, std::uint16_t n) {
   return lo < hi && hi <= n;
 }
 
-bool constants_ok(const DmpConstants& k, const DmpSpec& spec) {
+// A unit goal, when the table has one, is the model's goal as a start would normalise it (bit for
+// bit): a prepared start takes it instead of the goal.
+bool unit_goal_ok(const DmpConstants& k, const DmpSpec& spec, const real* params) {
+  if (!k.goal_ready) return true;
+  real q[4];
+  if (!spec.has_orientation ||
+      !detail::unit_quaternion(params + spec.goal_offset + spec.pos_dims, q)) {
+    return false;
+  }
+  return std::memcmp(q, k.q_goal, sizeof q) == 0;
+}
+
+bool constants_ok(const DmpConstants& k, const DmpSpec& spec, const real* params) {
   const std::uint8_t dims = dmp_dim_count(spec);
   const real scalars[] = {k.tau_scale, k.dt,        k.tau,       k.inv_tau, k.d,
                           k.phi[0],    k.phi[1],    k.phi[2],    k.phi[3],  k.gamma0[0],
@@ -170,13 +184,13 @@ bool constants_ok(const DmpConstants& k, const DmpSpec& spec) {
   return k.spec == &spec && window_ok(k.basis_lo, k.basis_hi, spec.n_basis) &&
          window_ok(k.basis_lo1, k.basis_hi1, spec.n_basis) &&
          finite_range(scalars, sizeof scalars / sizeof scalars[0]) && finite_range(k.acc, dims) &&
-         finite_range(k.acc1, dims);
+         finite_range(k.acc1, dims) && unit_goal_ok(k, spec, params);
 }
 
 ModelCheck check_start_constants(const Model& m) {
   if (m.dmp_constants == nullptr) return {};
   for (std::uint16_t d = 0; d < m.dmp_count; ++d) {
-    if (!constants_ok(m.dmp_constants[d], m.dmps[d])) {
+    if (!constants_ok(m.dmp_constants[d], m.dmps[d], m.params)) {
       return at(ModelError::BadStartConstants, Table::Dmps, d);
     }
   }

@@ -122,6 +122,8 @@ bool same_constants(const rt::DmpConstants& a, const rt::DmpConstants& b, std::u
   for (std::uint8_t i = 0; i < dims; ++i) {
     same = same && same_bits(a.acc[i], b.acc[i]) && same_bits(a.acc1[i], b.acc1[i]);
   }
+  same = same && a.goal_ready == b.goal_ready;
+  for (int i = 0; i < 4 && a.goal_ready; ++i) same = same && same_bits(a.q_goal[i], b.q_goal[i]);
   return same;
 }
 

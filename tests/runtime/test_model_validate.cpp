@@ -228,6 +228,14 @@ TEST_CASE("generated start constants: for their DMP, finite, windows within n_ba
   broken([&](rt::DmpConstants& c) { c.basis_lo1 = c.basis_hi1; });  // an empty window
   broken([](rt::DmpConstants& c) { c.phi[2] = std::numeric_limits<rt::real>::quiet_NaN(); });
   broken([](rt::DmpConstants& c) { c.acc1[0] = std::numeric_limits<rt::real>::infinity(); });
+  // A unit goal must be the model's goal as a start normalises it, bit for bit.
+  REQUIRE(t.dmps[last].has_orientation);
+  REQUIRE(k[last].goal_ready);
+  broken([](rt::DmpConstants& c) { c.q_goal[1] += rt::real(0.25); });
+  broken([](rt::DmpConstants& c) {
+    for (rt::real& v : c.q_goal) v = -v;  // the same rotation, but not what a start computes
+  });
+  broken([](rt::DmpConstants& c) { c.q_goal[3] = std::nextafter(c.q_goal[3], rt::real(2)); });
 }
 
 TEST_CASE("every error has its own description") {

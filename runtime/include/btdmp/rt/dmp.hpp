@@ -88,8 +88,9 @@ struct DmpConstants {
   real inv_sum1 = 0;
   real acc1[kMaxPosDims + 3] = {};
   // The model's goal orientation normalised (so3::normalised), when goal_ready: a start without a
-  // goal override takes it instead of normalising the goal again. Set by dmp_prepare(); a table
-  // that leaves goal_ready false (the generated ones, so far) costs each start the normalisation.
+  // goal override takes it instead of normalising the goal again. Set by dmp_prepare() and
+  // written by codegen; validate() checks that it is that normalisation bit for bit. A table
+  // that leaves goal_ready false costs each start the normalisation.
   real q_goal[4] = {};
   bool goal_ready = false;
 };
