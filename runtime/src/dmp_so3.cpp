@@ -2,8 +2,10 @@
 // e = 2 log(q_goal (x) conj(q)); the maps here take the start pose to e, de/dt and e, de/dt,
 // d2e/dt2 back to the quaternion, angular velocity and angular acceleration. The quaternion
 // helpers are the runtime's (btdmp/rt/so3.hpp).
+#include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 
 #include "btdmp/rt/so3.hpp"
 #include "dmp_internal.hpp"
@@ -32,7 +34,7 @@ using so3::detail::poly;
 
 // The first M terms of a Horner polynomial (float needs fewer of the Taylor series' terms).
 template <std::size_t M, std::size_t K = 0, std::size_t N>
-real poly_first(const real (&coef)[N], real x) {
+real poly_first(const std::array<real, N>& coef, real x) {
   static_assert(M <= N, "more terms than coefficients");
   if constexpr (K + 1 == M) {
     return coef[K];
@@ -45,41 +47,38 @@ real poly_first(const real (&coef)[N], real x) {
 // float (truncation at most 1.8e-9 relative, against float's 6e-8 ulp; computed over t^2 < 1).
 constexpr std::size_t kTerms = sizeof(real) == sizeof(float) ? 5 : 8;
 
+// The coefficients, k = 0..7, from their formulas. Every denominator is an integer exact in
+// double (its odd part is below 2^53), so each is one correctly rounded division, as the
+// written-out literal 1.0 / d would be, then rounded to real.
+constexpr double factorial(int n) {
+  double f = 1;
+  for (int i = 2; i <= n; ++i) f *= i;
+  return f;
+}
+constexpr double alternating(int k) {
+  return k % 2 == 0 ? 1.0 : -1.0;
+}
+template <typename Term>
+constexpr std::array<real, 8> series(Term term) {
+  std::array<real, 8> c{};
+  for (int k = 0; k < 8; ++k) c[static_cast<std::size_t>(k)] = static_cast<real>(term(k));
+  return c;
+}
 // sin(t/2)/t = sum_k (-1)^k t^2k / (2^(2k+1) (2k+1)!)
-constexpr real kSinHalfOver[] = {real(1.0 / 2),
-                                 real(-1.0 / 48),
-                                 real(1.0 / 3840),
-                                 real(-1.0 / 645120),
-                                 real(1.0 / 185794560),
-                                 real(-1.0 / 81749606400.0),
-                                 real(1.0 / 51011754393600.0),
-                                 real(-1.0 / 42849873690624000.0)};
+constexpr auto kSinHalfOver = series([](int k) {
+  return alternating(k) /
+         (static_cast<double>(std::uint64_t{1} << (2 * k + 1)) * factorial(2 * k + 1));
+});
 // b = sum_k (-1)^k t^2k / (2k+3)!
-constexpr real kB[] = {real(1.0 / 6),
-                       real(-1.0 / 120),
-                       real(1.0 / 5040),
-                       real(-1.0 / 362880),
-                       real(1.0 / 39916800),
-                       real(-1.0 / 6227020800.0),
-                       real(1.0 / 1307674368000.0),
-                       real(-1.0 / 355687428096000.0)};
-// a_t = sum_{k>=1} (-1)^k 2k t^(2k-2) / (2k+2)!, b_t likewise with (2k+3)!.
-constexpr real kAt[] = {real(-2.0 / 24),
-                        real(4.0 / 720),
-                        real(-6.0 / 40320),
-                        real(8.0 / 3628800),
-                        real(-10.0 / 479001600),
-                        real(12.0 / 87178291200.0),
-                        real(-14.0 / 20922789888000.0),
-                        real(16.0 / 6402373705728000.0)};
-constexpr real kBt[] = {real(-2.0 / 120),
-                        real(4.0 / 5040),
-                        real(-6.0 / 362880),
-                        real(8.0 / 39916800),
-                        real(-10.0 / 6227020800.0),
-                        real(12.0 / 1307674368000.0),
-                        real(-14.0 / 355687428096000.0),
-                        real(16.0 / 121645100408832000.0)};
+constexpr auto kB = series([](int k) { return alternating(k) / factorial(2 * k + 3); });
+// a_t = sum_{k>=1} (-1)^k 2k t^(2k-2) / (2k+2)!, b_t likewise with (2k+3)! (index k - 1 here).
+constexpr auto kAt =
+    series([](int k) { return -alternating(k) * (2.0 * (k + 1)) / factorial(2 * k + 4); });
+constexpr auto kBt =
+    series([](int k) { return -alternating(k) * (2.0 * (k + 1)) / factorial(2 * k + 5); });
+static_assert(kSinHalfOver[1] == real(-1.0 / 48) && kB[7] == real(-1.0 / 355687428096000.0) &&
+                  kAt[0] == real(-2.0 / 24) && kBt[7] == real(16.0 / 121645100408832000.0),
+              "the series' coefficients as written out");
 
 ThetaFunctions theta_functions(real theta2) {
   ThetaFunctions f{};
