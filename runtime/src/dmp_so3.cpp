@@ -119,8 +119,8 @@ void omega_to_edot(const real e[3], const real omega[3], real edot[3]) {
     c = real(1.0 / 12) +
         theta2 * (real(1.0 / 720) + theta2 * (real(1.0 / 30240) + theta2 * real(1.0 / 1209600)));
   } else {
-    real sho;
-    real ch;
+    real sho = 0;
+    real ch = 0;
     so3::detail::half_angle(theta2, sho, ch);
     c = (real(2) * sho - ch) / (real(2) * sho * theta2);
   }
@@ -232,8 +232,8 @@ void orientation_acceleration(const DmpState& st, real edd[3]) {
     // (dJ_r/dt) e' = -a_t (e.e') (e x e') + (b_t (e.e')^2 + b |e'|^2) e - (a - 2b) (e.e') e'.
     real edd[3];
     orientation_acceleration(st, edd);
-    real a_t;
-    real b_t;
+    real a_t = 0;
+    real b_t = 0;
     theta_rates(f, theta2, a_t, b_t);
     real d1[3];
     cross(e, edd, d1);  // e x e''
