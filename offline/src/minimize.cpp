@@ -130,22 +130,27 @@ std::vector<Cube> consensus(const Cube& a, const Cube& b) {
   return out;
 }
 
+// The cells of the disjoint cubes `pieces` outside every cube of `cubes`, as disjoint cubes.
+std::vector<Cube> outside(std::vector<Cube> pieces, const std::vector<Cube>& cubes) {
+  for (const Cube& c : cubes) {
+    std::vector<Cube> next;
+    for (const Cube& piece : pieces) {
+      for (Cube& s : sharp(piece, c)) {
+        next.push_back(std::move(s));
+      }
+    }
+    pieces = std::move(next);
+  }
+  return pieces;
+}
+
 // Splits `on` into disjoint cubes, then refines them so that every piece ("atom") lies either
 // inside or outside each prime: then "prime p covers atom e" is simply contains(p, e).
 std::vector<Cube> atoms_of(const std::vector<Cube>& on, const std::vector<Cube>& primes,
                            std::size_t max_atoms) {
   std::vector<Cube> atoms;
   for (const Cube& c : on) {
-    std::vector<Cube> frag{c};
-    for (const Cube& e : atoms) {
-      std::vector<Cube> next;
-      for (const Cube& f : frag) {
-        for (Cube& s : sharp(f, e)) {
-          next.push_back(std::move(s));
-        }
-      }
-      frag = std::move(next);
-    }
+    const std::vector<Cube> frag = outside(std::vector<Cube>{c}, atoms);
     atoms.insert(atoms.end(), frag.begin(), frag.end());
   }
   for (const Cube& p : primes) {
@@ -202,17 +207,7 @@ Cube expand(const Cube& c, const std::vector<Cube>& off, const std::vector<std::
 
 // The cells outside every cube of `cubes`, as disjoint cubes.
 std::vector<Cube> complement(const CubeSpace& space, const std::vector<Cube>& cubes) {
-  std::vector<Cube> rest{space.universe()};
-  for (const Cube& c : cubes) {
-    std::vector<Cube> next;
-    for (const Cube& r : rest) {
-      for (Cube& piece : sharp(r, c)) {
-        next.push_back(std::move(piece));
-      }
-    }
-    rest = std::move(next);
-  }
-  return rest;
+  return outside(std::vector<Cube>{space.universe()}, cubes);
 }
 
 // When consensus stopped early: make every candidate prime by expansion against OFF, and add
