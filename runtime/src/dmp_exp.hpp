@@ -3,8 +3,6 @@
 #pragma once
 
 #include <bit>
-#include <cstdint>
-#include <type_traits>
 
 #include "dmp_internal.hpp"
 
@@ -51,7 +49,6 @@ inline constexpr real kExpNegMax = real(40);
 static_assert(kExpNegMax * kInvStep < real(4000), "exp_neg's split needs k < 4096");
 static_assert(kDmpBasisCutoff <= kExpNegMax, "the bases need exp_neg up to the cutoff");
 
-using Bits = std::conditional_t<kFloat, std::uint32_t, std::uint64_t>;
 inline constexpr int kMantissaBits = kFloat ? 23 : 52;
 // Adding 1.5 * 2^mantissa rounds to an integer held in the low mantissa bits.
 inline constexpr real kRoundMagic = kFloat ? real(0x1.8p23) : real(0x1.8p52);

@@ -6,12 +6,17 @@
 // name its sections ("see §...").
 #pragma once
 
+#include <cstdint>
+#include <type_traits>
+
 #include "btdmp/rt/dmp.hpp"
 
 namespace btdmp::rt::detail {
 
 inline constexpr real kOne = real(1);
 inline constexpr real kHalf = real(0.5);
+// rt::real's bits as an unsigned integer (std::bit_cast): exponent arithmetic, bitwise equality.
+using Bits = std::conditional_t<sizeof(real) == sizeof(float), std::uint32_t, std::uint64_t>;
 
 // Fills st.phi, st.gamma0, st.gamma1, st.phase_rate and st.s_decay for the step dt
 // (dmp_transition.cpp).

@@ -2,8 +2,6 @@
 
 #include <bit>
 #include <cmath>
-#include <cstdint>
-#include <type_traits>
 
 #include "btdmp/rt/dmp.hpp"
 #include "dmp_internal.hpp"
@@ -174,9 +172,8 @@ bool unit_goal_ok(const DmpConstants& k, const DmpSpec& spec, const real* params
       !detail::unit_quaternion(params + spec.goal_offset + spec.pos_dims, q)) {
     return false;
   }
-  using Bits = std::conditional_t<sizeof(real) == 4, std::uint32_t, std::uint64_t>;
   for (int i = 0; i < 4; ++i) {
-    if (std::bit_cast<Bits>(q[i]) != std::bit_cast<Bits>(k.q_goal[i])) return false;
+    if (std::bit_cast<detail::Bits>(q[i]) != std::bit_cast<detail::Bits>(k.q_goal[i])) return false;
   }
   return true;
 }
