@@ -24,10 +24,10 @@ inline bool same_event(const TraceEvent& a, const TraceEvent& b) {
 // is read again: a TickRepeat grows in place while its run lasts.
 struct TraceHistory {
   std::vector<TraceEvent> events;
-  std::uint64_t seen = 0;  // events of the log copied so far (pushed = size + dropped)
+  std::uint64_t seen = 0;  // events of the log copied so far (of log.pushed)
 
   void sync(const TraceLog& log) {
-    const std::uint64_t pushed = std::uint64_t{log.size()} + log.dropped();
+    const std::uint64_t pushed = log.pushed;
     std::uint64_t from = seen;
     if (!events.empty() && events.back().kind == TraceKind::TickRepeat) {
       events.pop_back();
