@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Fails when any object in a runtime archive references the heap, exceptions or RTTI.
+# Fails when any object in a runtime archive references the heap, exceptions (a throw of its own,
+# or libstdc++'s std::__throw_* helpers behind a checked access such as std::array::at) or RTTI.
 #   check-runtime-symbols.sh NM ARCHIVE...
 # Runs after every build of each runtime variant and again as a ctest test. It fails closed: a
 # missing or unreadable archive, an nm that fails, or an archive with no symbols at all is an
@@ -8,7 +9,7 @@ set -euo pipefail
 nm=${1:?usage: check-runtime-symbols.sh NM ARCHIVE...}
 shift
 [ $# -gt 0 ] || { echo "check-runtime-symbols: no archive given" >&2; exit 2; }
-forbidden='^(malloc|calloc|realloc|free|aligned_alloc|posix_memalign|_Zn[wa][mj].*|_Zd[la]Pv.*|__cxa_throw|__cxa_allocate_exception|__cxa_begin_catch|__cxa_rethrow|__gxx_personality_v0|_ZTI.*|_ZTS.*|_ZTV.*__class_type_info.*|__dynamic_cast)$'
+forbidden='^(malloc|calloc|realloc|free|aligned_alloc|posix_memalign|_Zn[wa][mj].*|_Zd[la]Pv.*|__cxa_throw|__cxa_allocate_exception|__cxa_begin_catch|__cxa_rethrow|__gxx_personality_v0|_ZSt[0-9]+__throw_.*|_ZTI.*|_ZTS.*|_ZTV.*__class_type_info.*|__dynamic_cast)$'
 for archive in "$@"; do
   [ -r "$archive" ] || { echo "check-runtime-symbols: cannot read $archive" >&2; exit 2; }
   if ! all=$("$nm" --format=posix "$archive"); then

@@ -27,4 +27,6 @@ endif()
 if(CMAKE_SYSTEM_NAME STREQUAL "Linux" AND NOT CMAKE_CROSSCOMPILING)  # the SocketCAN controller
   add_subdirectory(linux)
 endif()
-add_subdirectory(cortex-m4)  # firmware: cross build, or its QEMU tests from a host build
+if(BTDMP_BUILD_FIRMWARE)
+  add_subdirectory(cortex-m4)  # firmware: cross build, or its QEMU tests from a host build
+endif()

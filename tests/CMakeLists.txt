@@ -61,11 +61,20 @@ add_test(NAME "runtime: the symbol gate fails when nm fails"
          COMMAND ${BTDMP_SYMBOL_CHECK} false $<TARGET_FILE:btdmp_runtime_f64>)
 add_test(NAME "runtime: the symbol gate finds a heap reference"
          COMMAND ${BTDMP_SYMBOL_CHECK} ${CMAKE_NM} $<TARGET_FILE:btdmp_gate_probe>)
+add_test(NAME "runtime: the symbol gate finds a libstdc++ throw helper"
+         COMMAND ${BTDMP_SYMBOL_CHECK} ${CMAKE_NM} $<TARGET_FILE:btdmp_gate_probe_throw>)
 set_tests_properties("runtime: the symbol gate fails on an archive it cannot read"
-                     "runtime: the symbol gate fails when nm fails"
-                     "runtime: the symbol gate finds a heap reference" PROPERTIES WILL_FAIL TRUE)
-# An archive that calls malloc: the gate must reject it.
+                     "runtime: the symbol gate fails when nm fails" PROPERTIES WILL_FAIL TRUE)
+# The probes must fail for the reason they are there for: the gate names the symbol.
+set_tests_properties("runtime: the symbol gate finds a heap reference" PROPERTIES
+                     PASS_REGULAR_EXPRESSION "reference forbidden symbols:[^\n]*\n  malloc")
+set_tests_properties("runtime: the symbol gate finds a libstdc++ throw helper" PROPERTIES
+                     PASS_REGULAR_EXPRESSION "reference forbidden symbols:[^\n]*\n  std::__throw_out_of_range_fmt")
+# Archives that call malloc, and libstdc++'s throw helper (built as the runtime is, without
+# exceptions): the gate must reject both.
 add_library(btdmp_gate_probe STATIC support/gate_probe.cpp)
+add_library(btdmp_gate_probe_throw STATIC support/gate_probe_throw.cpp)
+target_compile_options(btdmp_gate_probe_throw PRIVATE -fno-exceptions -fno-rtti)
 if(BTDMP_SANITIZE)
   set_tests_properties("runtime: objects reference no heap, exception or RTTI symbol"
                        PROPERTIES DISABLED TRUE)

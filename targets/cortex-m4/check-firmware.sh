@@ -20,7 +20,7 @@ nm=${1:?usage: check-firmware.sh NM ELF...}
 shift
 [ $# -gt 0 ] || { echo "check-firmware: no ELF given" >&2; exit 2; }
 heap='malloc|calloc|realloc|free|aligned_alloc|posix_memalign|_Zn[wa][mj].*|_Zd[la]Pv.*'
-eh='__cxa_throw|__cxa_allocate_exception|__cxa_begin_catch|__cxa_rethrow|__gxx_personality_v0|_Unwind_.*|__aeabi_unwind_cpp_pr[0-9]'
+eh='__cxa_throw|__cxa_allocate_exception|__cxa_begin_catch|__cxa_rethrow|__gxx_personality_v0|_ZSt[0-9]+__throw_.*|_Unwind_.*|__aeabi_unwind_cpp_pr[0-9]'
 rtti='_ZTI.*|_ZTS.*|__dynamic_cast'
 soft_double='__aeabi_d[a-z0-9]+|__aeabi_[fil]2d|__aeabi_ul2d|__aeabi_[lu]l2f|__aeabi_f2[u]?lz|__(add|sub|mul|div)df3|__extendsfdf2|__truncdfsf2'
 div64='__aeabi_[u]?ldivmod|__u?divdi3|__u?moddi3|__udivmoddi4'

@@ -72,7 +72,7 @@ function(canvm_add_test name script)
   math(EXPR ctest_timeout "${arg_TIMEOUT} + 30")
   # The runner's cache (base initramfs, uncompressed kernel) in the build tree, not in $HOME.
   set_tests_properties("${test_name}" PROPERTIES LABELS can TIMEOUT ${ctest_timeout}
-                       ENVIRONMENT "CANVM_CACHE=${CMAKE_BINARY_DIR}/canvm-cache")
+                       ENVIRONMENT "CANVM_CACHE=${PROJECT_BINARY_DIR}/canvm-cache")
   if(arg_HOST_CHECK AND arg_ENV)
     set_property(TEST "${test_name}" APPEND PROPERTY ENVIRONMENT ${arg_ENV})
   endif()
