@@ -3,6 +3,7 @@
 // status and EMCY, and clears only on a ResetFault command.
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -380,4 +381,30 @@ TEST_CASE("heartbeats: boot-up first, then one per heartbeat period") {
   REQUIRE(states.size() == 4);
   CHECK(states[0] == static_cast<std::uint8_t>(NmtState::BootUp));
   CHECK(states[1] == static_cast<std::uint8_t>(NmtState::PreOperational));
+}
+
+TEST_CASE("every node fault has a sentence and a short name of its own, apart from rt::Fault's") {
+  const NodeFault all[] = {
+      NodeFault::None,         NodeFault::SyncLost,   NodeFault::ArmHeartbeatLost,
+      NodeFault::ArmEmergency, NodeFault::BusOff,     NodeFault::LinkDown,
+      NodeFault::EStop,        NodeFault::TargetFault};
+  std::vector<std::string> sentences;
+  std::vector<std::string> names;
+  for (const NodeFault f : all) {
+    sentences.emplace_back(to_string(f));
+    names.emplace_back(short_name(f));
+  }
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    INFO(names[i]);
+    CHECK(sentences[i] != "unknown node fault");
+    CHECK(names[i] != "unknown");
+    CHECK(names[i].find_first_not_of("abcdefghijklmnopqrstuvwxyz-") == std::string::npos);
+    for (std::size_t j = 0; j < i; ++j) {
+      CHECK(sentences[i] != sentences[j]);
+      CHECK(names[i] != names[j]);
+    }
+    // Beside the controller's faults in one status field: no name may mean both.
+    if (i > 0) CHECK(names[i] != rt::short_name(rt::Fault::External));
+  }
+  CHECK(std::string(short_name(NodeFault::SyncLost)) == "sync-lost");
 }

@@ -273,26 +273,9 @@ ArmResult Arm::run() {
 }  // namespace
 
 std::string fault_name(std::uint8_t code) {
-  if (code < 0x40) return sim::fault_code(static_cast<rt::Fault>(code));
-  switch (static_cast<can::NodeFault>(code)) {
-    case can::NodeFault::None:
-      return "none";
-    case can::NodeFault::SyncLost:
-      return "sync-lost";
-    case can::NodeFault::ArmHeartbeatLost:
-      return "arm-heartbeat-lost";
-    case can::NodeFault::ArmEmergency:
-      return "arm-emergency";
-    case can::NodeFault::BusOff:
-      return "bus-off";
-    case can::NodeFault::LinkDown:
-      return "link-down";
-    case can::NodeFault::EStop:
-      return "e-stop";
-    case can::NodeFault::TargetFault:
-      return "target-fault";
-  }
-  return "node-fault-" + std::to_string(code);
+  if (code < 0x40) return rt::short_name(static_cast<rt::Fault>(code));
+  const char* name = can::short_name(static_cast<can::NodeFault>(code));
+  return std::string(name) == "unknown" ? "node-fault-" + std::to_string(code) : name;
 }
 
 ArmResult run_arm(Transport& bus, const rt::Model& model, const sim::ModelNames& names,

@@ -270,26 +270,6 @@ plant::Command command_from(const rt::Outputs& out) {
   return c;
 }
 
-std::string fault_code(rt::Fault f) {
-  switch (f) {
-    case rt::Fault::None:
-      return "none";
-    case rt::Fault::InvalidInput:
-      return "invalid-input";
-    case rt::Fault::StaleInput:
-      return "stale-input";
-    case rt::Fault::ClockNotMonotonic:
-      return "clock-not-monotonic";
-    case rt::Fault::DmpStartFailed:
-      return "dmp-start-failed";
-    case rt::Fault::NoProgress:
-      return "no-progress";
-    case rt::Fault::External:
-      return "external";
-  }
-  return "unknown";
-}
-
 struct SceneImpl {
   SceneImpl(const ModelNames& n, const TrialConfig& config, std::vector<FeatureSource> m)
       : names(n),
@@ -391,7 +371,7 @@ TrialResult run_trial(const rt::Model& model, const ModelNames& names, const Tri
     if (c.on_cycle) c.on_cycle(rc, in, out);
     cycle.command = command_from(out);
     cycle.status = out.status;
-    cycle.fault = out.fault == rt::Fault::None ? std::string() : fault_code(out.fault);
+    cycle.fault = out.fault == rt::Fault::None ? std::string() : rt::short_name(out.fault);
     cycle.active_action = out.active_action;
     if (const auto reason = scene.advance(cycle)) return scene.finish(*reason);
   }

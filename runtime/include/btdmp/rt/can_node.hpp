@@ -54,6 +54,29 @@ enum class NodeFault : std::uint8_t {
 
 const char* to_string(NodeFault fault);
 
+// A short, stable identifier for reports and logs ("sync-lost"), as rt::short_name(Fault).
+constexpr const char* short_name(NodeFault fault) {
+  switch (fault) {
+    case NodeFault::None:
+      return "none";
+    case NodeFault::SyncLost:
+      return "sync-lost";
+    case NodeFault::ArmHeartbeatLost:
+      return "arm-heartbeat-lost";
+    case NodeFault::ArmEmergency:
+      return "arm-emergency";
+    case NodeFault::BusOff:
+      return "bus-off";
+    case NodeFault::LinkDown:
+      return "link-down";
+    case NodeFault::EStop:
+      return "e-stop";
+    case NodeFault::TargetFault:
+      return "target-fault";
+  }
+  return "unknown";
+}
+
 // What a driver tells the node.
 enum class NodeEvent : std::uint8_t {
   BusOff,

@@ -29,7 +29,29 @@ enum class Fault : std::uint8_t {
   External,
 };
 
+// A sentence for people ("stale input: measurement older than the watchdog allows").
 const char* to_string(Fault fault);
+
+// A short, stable identifier for reports and logs ("stale-input"); to_string() is the sentence.
+constexpr const char* short_name(Fault fault) {
+  switch (fault) {
+    case Fault::None:
+      return "none";
+    case Fault::InvalidInput:
+      return "invalid-input";
+    case Fault::StaleInput:
+      return "stale-input";
+    case Fault::ClockNotMonotonic:
+      return "clock-not-monotonic";
+    case Fault::DmpStartFailed:
+      return "dmp-start-failed";
+    case Fault::NoProgress:
+      return "no-progress";
+    case Fault::External:
+      return "external";
+  }
+  return "unknown";
+}
 
 // Longest Config::end_hold_us init accepts: 10 s, longer than any demonstrated segment.
 inline constexpr std::uint32_t kMaxEndHoldUs = 10'000'000;

@@ -149,9 +149,6 @@ void init_controller(HostController& c, const rt::Model& model, const rt::Config
 
 // The plant command an output asks for: pose, and its velocities as feed-forward.
 plant::Command command_from(const rt::Outputs& out);
-// "stale-input", ... as trial reasons carry them after "fault:".
-std::string fault_code(rt::Fault f);
-
 // What the end rules read of the controller after a cycle.
 struct CycleReport {
   plant::Command command;  // applied to the plant for the cycle
