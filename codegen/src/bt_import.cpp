@@ -260,7 +260,7 @@ class Importer {
 
   // <BtdmpRuntime max_repeats="N"> with <Debounce feature="F" us="T"/> children: the model's
   // runtime guards, all of them (a feature without a Debounce gets none; max_repeats absent is
-  // 0, no limit). docs/bt-semantics.md, "Runtime guards in the XML".
+  // 0, no limit). docs/bt-semantics.md, "The guards in the XML".
   learn::RuntimeGuards read_runtime(const XMLElement& e) const {
     const std::string label = "BtdmpRuntime";
     check_ports(e, label, {"max_repeats"});

@@ -1,5 +1,6 @@
-// CAN frame layouts and fixed-point scalings (docs/can.md, "Frames"). Every signal is a
-// little-endian bit field; the tables below are the codec's side of targets/can/btdmp.dbc.
+// CAN frame layouts and fixed-point scalings (docs/can.md, "Signals and scalings"). Every
+// signal is a little-endian bit field; the tables below are the codec's side of
+// targets/can/btdmp.dbc.
 #include <cmath>
 
 #include "btdmp/rt/can.hpp"
