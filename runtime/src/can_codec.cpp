@@ -16,10 +16,11 @@ struct Field {
   bool is_signed;
 };
 
-// Scalings (docs/can.md, "Scalings"). Position: FD 1 um in 24 bits (+-8.39 m); classic 16 um in
-// 17 bits (+-1.048 m, covers the default +-1 m box; error <= 8 um). Quaternion: FD each
-// component / 32767; classic "smallest three": the largest component is dropped (sent as its
-// index, made positive) and the others, all within +-1/sqrt(2), are sent / (32767 sqrt 2).
+// Scalings (docs/can.md, "Signals and scalings"). Position: FD 1 um in 24 bits (+-8.39 m);
+// classic 16 um in 17 bits (+-1.048 m, covers the default +-1 m box; error <= 8 um).
+// Quaternion: FD each component / 32767; classic "smallest three": the largest component is
+// dropped (sent as its index, made positive) and the others, all within +-1/sqrt(2), are
+// sent / (32767 sqrt 2).
 constexpr real kPosFd = real(1e-6);
 constexpr real kPosClassic = real(1.6e-5);
 constexpr real kQuatFd = real(1.0 / 32767);
