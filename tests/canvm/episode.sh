@@ -48,7 +48,7 @@ elapsed() { awk -v a="$t0" -v b="$(cut -d' ' -f1 /proc/uptime)" 'BEGIN { printf 
 # the running one to block instead of preempting it. The lockstep is unchanged (armsim sends its
 # cycle's frames, then waits for the setpoint), but each of them wakes once per cycle instead of
 # once per frame: an O1 episode made 35,000 context switches instead of 95,000 and QEMU took
-# 35 % less CPU (docs/can.md, "Timings"). Under TCG a context switch is dear.
+# 35 % less CPU (docs/performance.md, "CAN tests in the VM"). Under TCG a context switch is dear.
 chrt -b -p 0 $$ || echo "episode: SCHED_BATCH refused, going on without it"
 # Socket buffers big enough that candump, the bridge and the two ends drop nothing while the
 # emulated CPU is busy elsewhere (a dropped frame in the log looks like a protocol error).

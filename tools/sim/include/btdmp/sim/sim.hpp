@@ -106,7 +106,7 @@ void apply_profile(TrialConfig& config, plant::Profile profile);
 // The end hold (s) a trial uses unless TrialConfig::end_hold is set: how long a state change
 // that happens as an action's last DMP ends can take to reach the tree, so that the action is
 // halted by it instead of succeeding on the old view and being started again from its own goal
-// (docs/sim.md, "End hold"):
+// (docs/controller.md, "End hold"):
 //   max(0.1 s, the model's largest debounce time + the profile's largest feature latency + one
 //       camera frame period)
 // A change waits up to one frame for the next capture, is delivered the latency later, and then
