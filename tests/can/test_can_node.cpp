@@ -54,7 +54,7 @@ struct Rig {
     link.bus = bus;
     config.link = link;
     REQUIRE(ctl.init(test::reference_model(true), controller_config()).ok());
-    REQUIRE(node_init(node, const_cast<ControllerCore&>(ctl.core()), config) == NodeError::Ok);
+    REQUIRE(node_init(node, ctl, config) == NodeError::Ok);
     REQUIRE(receiver_init(arm_rx, link, Role::Arm, 3) == CodecError::Ok);
     assembler_init(setpoint_parts, can::setpoint_parts(link));
     assembler_init(status_parts, can::status_parts(link));

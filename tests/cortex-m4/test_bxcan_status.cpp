@@ -37,7 +37,7 @@ struct Rig {
     REQUIRE(ctl.init(test::reference_model(true), c).ok());
     NodeConfig config;
     config.link = kLink;
-    REQUIRE(node_init(node, const_cast<rt::ControllerCore&>(ctl.core()), config) == NodeError::Ok);
+    REQUIRE(node_init(node, ctl, config) == NodeError::Ok);
     REQUIRE(fw::bxcan::init(io, kLink));
     REQUIRE(receiver_init(arm_rx, kLink, Role::Arm, 3) == CodecError::Ok);
     assembler_init(status_parts, rt::can::status_parts(kLink));

@@ -4,7 +4,8 @@
 // rt::ControllerCore. The Linux daemon, the Cortex-M4F firmware and `btdmp replay` all run this
 // one state machine; they differ only in how frames and time reach it. No OS, no heap.
 //
-//   node_init(node, core, config)                       once, after rt::init(core, ...)
+//   node_init(node, core, config)                       once, after rt::init(core, ...) (or
+//                                                       node_init(node, controller, config))
 //   node_receive(node, frame, now_us, out)              every received frame (SYNC steps here)
 //   node_cycle(node, now_us, out)                       free-running pacing: once per period
 //   node_poll(node, now_us, out)                        often (heartbeat, SYNC/heartbeat timeouts)
@@ -155,6 +156,18 @@ enum class NodeError : std::uint8_t {
 const char* to_string(NodeError error);
 
 NodeError node_init(ControllerNode& node, ControllerCore& core, const NodeConfig& config);
+
+// The same for a Controller<C>, whose core is not writable from outside: only a node may drive it.
+struct NodeAccess {
+  template <Capacity C>
+  static ControllerCore& core(Controller<C>& controller) {
+    return controller.core_;
+  }
+};
+template <Capacity C>
+NodeError node_init(ControllerNode& node, Controller<C>& controller, const NodeConfig& config) {
+  return node_init(node, NodeAccess::core(controller), config);
+}
 void node_receive(ControllerNode& node, const Frame& frame, std::uint64_t now_us, Outbox& out);
 void node_cycle(ControllerNode& node, std::uint64_t now_us, Outbox& out);
 void node_poll(ControllerNode& node, std::uint64_t now_us, Outbox& out);

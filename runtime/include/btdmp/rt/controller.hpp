@@ -15,6 +15,10 @@
 
 namespace btdmp::rt {
 
+namespace can {
+struct NodeAccess;  // can_node.hpp: node_init() over a Controller<C>
+}  // namespace can
+
 enum class Fault : std::uint8_t {
   None = 0,
   InvalidInput,  // NaN or Inf in the measured pose or the features, or a non-unit quaternion
@@ -216,6 +220,7 @@ class Controller {
 
  private:
   friend struct ControllerTestHook;  // tests/: scripts state through btdmp/rt/testing.hpp
+  friend struct can::NodeAccess;     // a CAN node steps the core it is attached to
   static_assert(C.pos_dims <= kMaxPosDims, "pose capacity above kMaxPosDims");
   static_assert(C.features <= kMaxFeatures, "feature capacity above kMaxFeatures");
   ControllerCore core_{};
