@@ -1,5 +1,6 @@
 # libFuzzer targets (tools/fuzz builds and runs them in their own Clang build tree). They compile
-# the sources they exercise directly, so that they do not depend on the rest of the learner.
+# the sources they exercise directly (instrumented for coverage), so that they do not depend on
+# the rest of the learner; the runtime's are its one list, BTDMP_RUNTIME_SOURCE_PATHS.
 option(BTDMP_FUZZ "Build the libFuzzer targets (needs Clang)" OFF)
 if(NOT BTDMP_FUZZ)
   return()
@@ -16,10 +17,7 @@ add_executable(fuzz_demo_csv demo_csv.cpp
   ${PROJECT_SOURCE_DIR}/offline/src/demo.cpp
   ${PROJECT_SOURCE_DIR}/offline/src/resample.cpp
   ${PROJECT_SOURCE_DIR}/offline/src/dmp_fit.cpp
-  ${PROJECT_SOURCE_DIR}/runtime/src/dmp.cpp
-  ${PROJECT_SOURCE_DIR}/runtime/src/dmp_basis.cpp
-  ${PROJECT_SOURCE_DIR}/runtime/src/dmp_transition.cpp
-  ${PROJECT_SOURCE_DIR}/runtime/src/dmp_so3.cpp)
+  ${BTDMP_RUNTIME_SOURCE_PATHS})
 set_target_properties(fuzz_demo_csv PROPERTIES OUTPUT_NAME demo_csv)
 target_include_directories(fuzz_demo_csv PRIVATE
   ${PROJECT_SOURCE_DIR}/offline/include ${PROJECT_SOURCE_DIR}/runtime/include)
@@ -37,7 +35,7 @@ set(fuzz_codegen_sources
   ${PROJECT_SOURCE_DIR}/offline/src/model.cpp
   ${PROJECT_SOURCE_DIR}/offline/src/bt_tree.cpp
   ${PROJECT_SOURCE_DIR}/codegen/src/bt_export.cpp
-  ${PROJECT_SOURCE_DIR}/runtime/src/model.cpp)
+  ${BTDMP_RUNTIME_SOURCE_PATHS})
 foreach(target bt_import model_json)
   add_executable(fuzz_${target} fuzz_${target}.cpp ${fuzz_codegen_sources})
   set_target_properties(fuzz_${target} PROPERTIES OUTPUT_NAME ${target})

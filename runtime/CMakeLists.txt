@@ -18,6 +18,12 @@ set(BTDMP_RUNTIME_SOURCES
   src/can_node.cpp
   src/slcan.cpp
 )
+# The same list with absolute paths, for the builds of the runtime outside these two targets (the
+# Cortex-M4F codegen test's arm-none-eabi build, the fuzz targets' instrumented build).
+list(TRANSFORM BTDMP_RUNTIME_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/
+     OUTPUT_VARIABLE btdmp_runtime_source_paths)
+set(BTDMP_RUNTIME_SOURCE_PATHS "${btdmp_runtime_source_paths}" CACHE INTERNAL
+    "the runtime's sources, absolute: the one list every build of the runtime compiles")
 file(GLOB_RECURSE btdmp_runtime_headers CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/include/btdmp/rt/*.hpp)
 set(BTDMP_SYMBOL_CHECK ${CMAKE_CURRENT_LIST_DIR}/../cmake/check-runtime-symbols.sh

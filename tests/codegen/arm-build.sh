@@ -4,15 +4,19 @@
 # include folder: the float tables (-DBTDMP_REAL_FLOAT) are compiled and linked with
 # the runtime into an ELF (arm_main.cpp validates the model and plays it); the double tables are
 # compiled too (software double on the M4F, but they must build).
-#   usage: arm-build.sh CXX RUNTIME_DIR GENERATED_DIR ARM_MAIN WORK_DIR
+# The runtime's sources come from CMake (BTDMP_RUNTIME_SOURCE_PATHS, runtime/CMakeLists.txt): the
+# one list the host variants compile too.
+#   usage: arm-build.sh CXX RUNTIME_INCLUDE GENERATED_DIR ARM_MAIN WORK_DIR RUNTIME_SOURCE...
 set -eu
-cxx=$1 runtime=$2 generated=$3 main=$4 work=$5
+cxx=$1 runtime_include=$2 generated=$3 main=$4 work=$5
+shift 5
+[ $# -gt 0 ] || { echo "arm-build: no runtime source given" >&2; exit 2; }
 mkdir -p "$work"
 cpu="-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 --specs=picolibc.specs"
 flags="-std=c++20 -O2 -Wall -Wextra -Werror -Wshadow -fno-exceptions -fno-rtti"
-inc="-I$runtime/include -I$generated"
+inc="-I$runtime_include -I$generated"
 objs=""
-for src in "$runtime"/src/*.cpp "$generated"/eq_model.cpp "$main"; do
+for src in "$@" "$generated"/eq_model.cpp "$main"; do
   obj="$work/$(basename "$src" .cpp).o"
   # shellcheck disable=SC2086
   "$cxx" $cpu $flags -DBTDMP_REAL_FLOAT -Wdouble-promotion $inc -c "$src" -o "$obj"

@@ -53,9 +53,9 @@ find_program(BTDMP_ARM_CXX arm-none-eabi-g++)
 if(BTDMP_ARM_CXX)
   add_test(NAME "codegen: generated tables and runtime build for Cortex-M4F (arm-none-eabi-g++)"
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/codegen/arm-build.sh ${BTDMP_ARM_CXX}
-                   ${PROJECT_SOURCE_DIR}/runtime ${codegen_generated}
+                   ${PROJECT_SOURCE_DIR}/runtime/include ${codegen_generated}
                    ${CMAKE_CURRENT_SOURCE_DIR}/codegen/support/arm_main.cpp
-                   ${codegen_dir}/arm)
+                   ${codegen_dir}/arm ${BTDMP_RUNTIME_SOURCE_PATHS})
 else()
   message(STATUS "arm-none-eabi-g++ not found: the Cortex-M4F codegen test is skipped")
 endif()

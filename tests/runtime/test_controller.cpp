@@ -362,6 +362,21 @@ struct PlainController {
 
 }  // namespace
 
+TEST_CASE("init refuses node storage smaller than the tree; exactly the tree's size is enough") {
+  PlainController p;
+  const rt::Model& m = test::reference_model();
+  REQUIRE(m.node_count <= test::kReferenceCapacity.nodes);
+  const auto with_nodes = [&](rt::NodeState* nodes, std::uint32_t capacity) {
+    return rt::init(
+        p.core, m, test::kReferenceCapacity, loose_config(),
+        rt::Storage{nodes, capacity, &p.trace.log, nullptr, nullptr, 0, p.filter.view()});
+  };
+  CHECK(with_nodes(p.nodes, m.node_count - 1) == rt::InitError::BadStorage);
+  CHECK(with_nodes(nullptr, m.node_count) == rt::InitError::BadStorage);
+  CHECK(with_nodes(p.nodes, 0) == rt::InitError::BadStorage);
+  CHECK(with_nodes(p.nodes, m.node_count).ok());
+}
+
 // Controller<C> ticks with its memo; the same controller without one must give the same outputs
 // and step results every cycle and the same trace (the memo's TickRepeat events expanded), while
 // features flip now and then (both roots, short DMPs so that actions finish, switch and repeat).

@@ -194,7 +194,7 @@ TEST_CASE("end_hold_us: Success ceil(hold / dt) cycles later, the DMP converging
   Rig rig(loose_config(hold_us));
   Reference ref(6);
   const rt::Model& m = test::reference_model();
-  const rt::real* goal = m.params + m.dmps[6].goal_offset;
+  const rt::real* goal = rt::dmp_goal(m, 6);
   double goal_dist_prev = 0;
   double speed_at_end = 0;
   double goal_dist_at_end = 0;
