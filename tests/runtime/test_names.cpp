@@ -59,7 +59,7 @@ TEST_CASE("every fault has a sentence and a short kebab-case name of its own") {
   CHECK(std::strcmp(short_name(static_cast<Fault>(0x3F)), "unknown") == 0);
 }
 
-TEST_CASE("init errors, step results, trace kinds and statuses have names of their own") {
+TEST_CASE("init errors, step results, trace kinds, statuses and DMP errors have own names") {
   check_names(
       {InitError::Ok, InitError::BadModel, InitError::BadConfig, InitError::BadStorage},
       [](InitError e) { return to_string(e); }, "unknown init error");
@@ -72,4 +72,7 @@ TEST_CASE("init errors, step results, trace kinds and statuses have names of the
   check_names(
       {Status::Idle, Status::Running, Status::Success, Status::Failure},
       [](Status s) { return to_string(s); }, "?");
+  check_names(
+      {DmpError::Ok, DmpError::TooManyDims, DmpError::BadStart, DmpError::BadStep},
+      [](DmpError e) { return to_string(e); }, "unknown DMP error");
 }

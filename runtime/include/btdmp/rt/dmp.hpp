@@ -128,6 +128,20 @@ struct DmpOutput {
 // > 0 or not finite.
 enum class DmpError : std::uint8_t { Ok = 0, TooManyDims, BadStart, BadStep };
 
+constexpr const char* to_string(DmpError error) {
+  switch (error) {
+    case DmpError::Ok:
+      return "ok";
+    case DmpError::TooManyDims:
+      return "more dimensions than the state holds";
+    case DmpError::BadStart:
+      return "bad start: a missing pose, a zero or non-finite quaternion, or a constant not > 0";
+    case DmpError::BadStep:
+      return "bad step: dt not > 0 or not finite";
+  }
+  return "unknown DMP error";
+}
+
 // Starts `spec` (parameters in `params`) from `start`; precomputes the step transition for dt.
 DmpError dmp_start(DmpState& state, DmpDim* dims, std::uint8_t dim_capacity, const DmpSpec& spec,
                    const real* params, const DmpStart& start, real dt);
