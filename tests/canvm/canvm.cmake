@@ -130,8 +130,11 @@ if(NOT TARGET btdmp-controller)
   return()
 endif()
 set(canvm_bins $<TARGET_FILE:btdmp> $<TARGET_FILE:btdmp-controller> $<TARGET_FILE:can_bridge>)
+# The episodes are paced by SYNC (bus time), so load only stretches them: 60-130 s of wall time
+# each under TCG on a loaded 2-core machine (two timed out at 120 s while four builds shared it).
+# The VM's timeout is a hang guard, not a pace: 300 s.
 function(canvm_add_episode name model)
-  canvm_add_test("${name}" episode.sh TIMEOUT 120 FIXTURES canvm_models COST 50
+  canvm_add_test("${name}" episode.sh TIMEOUT 300 FIXTURES canvm_models COST 50
                  FILES ${canvm_bins} ${canvm_dir}/receivers.sh=/data/receivers.sh
                        ${canvm_models}/${model}.json=/data/model.json
                  HOST_CHECK ${canvm_dir}/episode_check.sh $<TARGET_FILE:btdmp>
