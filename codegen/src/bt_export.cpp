@@ -121,9 +121,7 @@ void render(const BtNode& n, const std::string& prefix, const ActionTable& actio
 void add_xml(tinyxml2::XMLDocument& doc, tinyxml2::XMLElement& parent, const BtNode& n) {
   tinyxml2::XMLElement* e = nullptr;
   if (n.kind == BtKind::Condition) {
-    e = doc.NewElement(n.op == CompareOp::IsTrue   ? "IsTrue"
-                       : n.op == CompareOp::LessEq ? "LessEq"
-                                                   : "Greater");
+    e = doc.NewElement(to_string(n.op));
   } else if (n.kind == BtKind::Action) {
     e = doc.NewElement("DMP");
   } else {
@@ -277,10 +275,10 @@ std::string to_btcpp_xml(const BtNode& root, const std::string& tree_id,
   const Port feature{"feature", "std::string", "feature name (model.json \"features\")"};
   declare(doc, *model, "Action", "DMP",
           {{"dmp", "std::string", "action id (model.json \"actions\"): plays its DMP chain"}});
-  declare(doc, *model, "Condition", "IsTrue", {feature});
-  declare(doc, *model, "Condition", "LessEq",
+  declare(doc, *model, "Condition", to_string(CompareOp::IsTrue), {feature});
+  declare(doc, *model, "Condition", to_string(CompareOp::LessEq),
           {feature, {"threshold", "double", "Success when feature <= threshold"}});
-  declare(doc, *model, "Condition", "Greater",
+  declare(doc, *model, "Condition", to_string(CompareOp::Greater),
           {feature, {"threshold", "double", "Success when feature > threshold"}});
   top->InsertEndChild(model);
 

@@ -201,7 +201,7 @@ class Importer {
         fail(e, "unknown action '" + id + "' (actions are <Action ID=\"DMP\" dmp=\"...\"/>)");
       }
       if (name == "Condition" && id == kDmpActionId) {
-        fail(e, "unknown condition 'DMP' (expected IsTrue, LessEq or Greater)");
+        fail(e, "unknown condition 'DMP' (expected " + learn::compare_op_choices() + ")");
       }
     }
     if (id == kDmpActionId) return Role{Role::Dmp, BtKind::Action, {}, "DMP action"};
@@ -209,7 +209,7 @@ class Importer {
       return Role{Role::Condition, BtKind::Condition, op, rt::to_string(op)};
     }
     if (name == "Condition") {
-      fail(e, "unknown condition '" + id + "' (expected IsTrue, LessEq or Greater)");
+      fail(e, "unknown condition '" + id + "' (expected " + learn::compare_op_choices() + ")");
     }
     fail(e, "unknown node kind '" + name + "'");
   }

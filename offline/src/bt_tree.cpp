@@ -45,7 +45,7 @@ CompareOp op_from_string(const std::string& name, const std::string& path) {
   CompareOp op = CompareOp::IsTrue;
   if (!rt::op_from_name(name.c_str(), op)) {
     fail(path,
-         "field 'op': unknown comparison '" + name + "' (expected IsTrue, LessEq or Greater)");
+         "field 'op': unknown comparison '" + name + "' (expected " + compare_op_choices() + ")");
   }
   return op;
 }
@@ -53,6 +53,15 @@ CompareOp op_from_string(const std::string& name, const std::string& path) {
 void read_node(const nlohmann::json& j, BtNode& node, const std::string& path);
 
 }  // namespace
+
+std::string compare_op_choices() {
+  std::string s;
+  for (std::uint8_t k = 0; k < rt::kCompareOpCount; ++k) {
+    if (k > 0) s += k + 1 == rt::kCompareOpCount ? " or " : ", ";
+    s += rt::kCompareOpNames[k];
+  }
+  return s;
+}
 
 std::string arg_rule_text(BtKind kind, std::size_t child_count) {
   switch (rt::arg_rule(kind)) {

@@ -113,7 +113,8 @@ TEST_CASE("bad JSON: each error names the node path and the field", "[bt_tree]")
   CHECK_THAT(error_of({{"kind", "Condition"}, {"op", "IsTrue"}}),
              Catch::Contains("missing field 'feature'"));
   CHECK_THAT(error_of({{"kind", "Condition"}, {"feature", "x"}, {"op", "Less"}}),
-             Catch::Contains("field 'op': unknown comparison 'Less'"));
+             Catch::Contains("field 'op': unknown comparison 'Less' (expected IsTrue, LessEq or "
+                             "Greater)"));
   CHECK_THAT(error_of({{"kind", "Condition"}, {"feature", "x"}, {"op", "LessEq"}}),
              Catch::Contains("missing field 'threshold'"));
   CHECK_THAT(

@@ -32,6 +32,8 @@ struct BtNode {
 
 // The rule a node's argument breaks, for messages: "must be in 1..3", "must be at least 1".
 std::string arg_rule_text(BtKind kind, std::size_t child_count);
+// The compare ops' names for messages, from the vocabulary's table: "IsTrue, LessEq or Greater".
+std::string compare_op_choices();
 // Throws std::invalid_argument naming the unknown kind.
 BtKind bt_kind_from_string(const std::string& name);
 
