@@ -47,7 +47,7 @@ std::size_t BtEvaluator::add(const BtNode& n, const std::vector<std::string>& fe
   return id;
 }
 
-TickStatus BtEvaluator::tick(std::size_t i, const double* x, std::size_t& action) const {
+Status BtEvaluator::tick(std::size_t i, const double* x, std::size_t& action) const {
   const Flat& n = flat_[i];
   const std::size_t* kids = children_.data() + n.first_child;
   switch (n.kind) {
@@ -63,19 +63,19 @@ TickStatus BtEvaluator::tick(std::size_t i, const double* x, std::size_t& action
       if (n.op == CompareOp::Greater) {
         ok = v > n.threshold;
       }
-      return ok ? TickStatus::Success : TickStatus::Failure;
+      return ok ? Status::Success : Status::Failure;
     }
     case BtKind::Action:
       if (action == kNoAction) {
         action = n.action;
       }
-      return TickStatus::Running;
+      return Status::Running;
     case BtKind::Inverter: {
-      const TickStatus s = tick(kids[0], x, action);
-      if (s == TickStatus::Running) {
+      const Status s = tick(kids[0], x, action);
+      if (s == Status::Running) {
         return s;
       }
-      return s == TickStatus::Success ? TickStatus::Failure : TickStatus::Success;
+      return s == Status::Success ? Status::Failure : Status::Success;
     }
     case BtKind::RetryUntilSuccessful:
     case BtKind::Timeout:
@@ -84,26 +84,26 @@ TickStatus BtEvaluator::tick(std::size_t i, const double* x, std::size_t& action
       std::size_t ok = 0;
       std::size_t failed = 0;
       for (std::size_t k = 0; k < n.child_count; ++k) {
-        const TickStatus s = tick(kids[k], x, action);
-        ok += s == TickStatus::Success ? 1 : 0;
-        failed += s == TickStatus::Failure ? 1 : 0;
+        const Status s = tick(kids[k], x, action);
+        ok += s == Status::Success ? 1 : 0;
+        failed += s == Status::Failure ? 1 : 0;
       }
       if (ok >= n.arg) {
-        return TickStatus::Success;
+        return Status::Success;
       }
       if (failed + n.arg > n.child_count) {
-        return TickStatus::Failure;
+        return Status::Failure;
       }
-      return TickStatus::Running;
+      return Status::Running;
     }
     default:
       break;
   }
   // Sequences stop at the first child that does not succeed, fallbacks at the first that does
   // not fail.
-  const TickStatus go_on = is_sequence(n.kind) ? TickStatus::Success : TickStatus::Failure;
+  const Status go_on = is_sequence(n.kind) ? Status::Success : Status::Failure;
   for (std::size_t k = 0; k < n.child_count; ++k) {
-    const TickStatus s = tick(kids[k], x, action);
+    const Status s = tick(kids[k], x, action);
     if (s != go_on) {
       return s;
     }
@@ -115,7 +115,7 @@ Selection BtEvaluator::evaluate(const double* x) const {
   std::size_t action = kNoAction;
   Selection s;
   s.status = tick(0, x, action);
-  if (s.status == TickStatus::Running && action != kNoAction) {
+  if (s.status == Status::Running && action != kNoAction) {
     s.action = actions_[action];
   }
   return s;
@@ -123,10 +123,10 @@ Selection BtEvaluator::evaluate(const double* x) const {
 
 std::string BtEvaluator::label(const double* x, const std::string& goal_label) const {
   Selection s = evaluate(x);
-  if (s.status == TickStatus::Running) {
+  if (s.status == Status::Running) {
     return s.action;
   }
-  return s.status == TickStatus::Success ? goal_label : std::string();
+  return s.status == Status::Success ? goal_label : std::string();
 }
 
 DatasetScore score_on_dataset(const BtNode& root, const Dataset& d) {

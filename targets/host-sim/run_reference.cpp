@@ -82,10 +82,8 @@ int main(int argc, char** argv) {
     if (out.status == rt::Status::Success || out.fault != rt::Fault::None) break;
   }
   if (seg.action != rt::kNoAction) print_segment(seg, (k + 1) * 1e-3, out);
-  const char* status[] = {"Idle", "Running", "Success", "Failure"};
-  std::printf("root %s after %.3f s, fault: %s, %u trace events\n",
-              status[static_cast<int>(out.status)], (k + 1) * 1e-3, rt::to_string(out.fault),
-              ctl.trace().size() + 0u);
+  std::printf("root %s after %.3f s, fault: %s, %u trace events\n", rt::to_string(out.status),
+              (k + 1) * 1e-3, rt::to_string(out.fault), ctl.trace().size() + 0u);
   if (trace) dump_trace(ctl.trace());
   return out.status == rt::Status::Success ? 0 : 1;
 }

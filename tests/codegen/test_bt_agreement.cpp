@@ -72,7 +72,7 @@ learn::LearnedModel model_of(BtNode tree) {
 }
 
 struct Outcome {
-  learn::TickStatus status;
+  rt::Status status;
   std::string action;  // the slot owner / selected action, empty = none
   bool operator==(const Outcome&) const = default;
 };
@@ -88,22 +88,13 @@ Outcome runtime_tick(const gen::Tables& tables, const double* x) {
   const rt::TickContext ctx{features.data(), 0, 0, &slot, nullptr};
   const rt::Status s = rt::tick(m, states.data(), ctx);
   REQUIRE(s != rt::Status::Idle);
-  const learn::TickStatus status = s == rt::Status::Success   ? learn::TickStatus::Success
-                                   : s == rt::Status::Failure ? learn::TickStatus::Failure
-                                                              : learn::TickStatus::Running;
-  return {status, slot.requested == rt::kNoAction ? "" : tables.action_ids[slot.requested]};
+  return {s, slot.requested == rt::kNoAction ? "" : tables.action_ids[slot.requested]};
 }
 
 Outcome learner_tick(const learn::LearnedModel& m, const double* x) {
   const learn::BtEvaluator eval(*m.bt, m.features);
   const learn::Selection s = eval.evaluate(x);
   return {s.status, s.action};
-}
-
-const char* name(learn::TickStatus s) {
-  return s == learn::TickStatus::Success   ? "Success"
-         : s == learn::TickStatus::Failure ? "Failure"
-                                           : "Running";
 }
 
 }  // namespace
@@ -123,10 +114,10 @@ TEST_CASE("bt agreement: the learner's evaluator and rt::tick agree on learned-k
       const Outcome want = learner_tick(m, x);
       const Outcome got = runtime_tick(tables, x);
       INFO("trial " << trial << " state " << x[0] << ' ' << x[1] << ' ' << x[2] << ' ' << x[3]);
-      INFO("learner " << name(want.status) << " '" << want.action << "', runtime "
-                      << name(got.status) << " '" << got.action << "'");
+      INFO("learner " << rt::to_string(want.status) << " '" << want.action << "', runtime "
+                      << rt::to_string(got.status) << " '" << got.action << "'");
       REQUIRE(got == want);
-      running += got.status == learn::TickStatus::Running && !got.action.empty();
+      running += got.status == rt::Status::Running && !got.action.empty();
     }
   }
   CHECK(running > 1000);  // most comparisons select an action, not just a status
@@ -139,19 +130,19 @@ TEST_CASE("bt agreement: where a fresh tick differs from the learner's evaluator
   SECTION("SequenceWithMemory yields after a condition that succeeded") {
     const learn::LearnedModel m = model_of(test::inner(
         BtKind::SequenceWithMemory, {test::cond("f0", CompareOp::IsTrue), test::act("A1")}));
-    CHECK(learner_tick(m, x) == Outcome{learn::TickStatus::Running, "A1"});
-    CHECK(runtime_tick(gen::flatten(m), x) == Outcome{learn::TickStatus::Running, ""});
+    CHECK(learner_tick(m, x) == Outcome{rt::Status::Running, "A1"});
+    CHECK(runtime_tick(gen::flatten(m), x) == Outcome{rt::Status::Running, ""});
   }
   SECTION("a Retry of 2 attempts over a failing condition retries on the next tick") {
     const learn::LearnedModel m = model_of(
         test::inner(BtKind::RetryUntilSuccessful, {test::cond("f1", CompareOp::IsTrue)}, 2));
-    CHECK(learner_tick(m, x) == Outcome{learn::TickStatus::Failure, ""});
-    CHECK(runtime_tick(gen::flatten(m), x) == Outcome{learn::TickStatus::Running, ""});
+    CHECK(learner_tick(m, x) == Outcome{rt::Status::Failure, ""});
+    CHECK(runtime_tick(gen::flatten(m), x) == Outcome{rt::Status::Running, ""});
   }
   SECTION("Parallel: the runtime stops once decided and the later live request owns the slot") {
     const learn::LearnedModel m =
         model_of(test::inner(BtKind::Parallel, {test::act("A1"), test::act("A2")}, 2));
-    CHECK(learner_tick(m, x) == Outcome{learn::TickStatus::Running, "A1"});
-    CHECK(runtime_tick(gen::flatten(m), x) == Outcome{learn::TickStatus::Running, "A2"});
+    CHECK(learner_tick(m, x) == Outcome{rt::Status::Running, "A1"});
+    CHECK(runtime_tick(gen::flatten(m), x) == Outcome{rt::Status::Running, "A2"});
   }
 }

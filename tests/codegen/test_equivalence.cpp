@@ -52,7 +52,7 @@ Scenario make_scenario() {
   // Which action the tree starts from this state, by the learner's own evaluator.
   const learn::BtEvaluator eval(*s.model.bt, s.model.features);
   const learn::Selection sel = eval.evaluate(s.features.data());
-  REQUIRE(sel.status == learn::TickStatus::Running);
+  REQUIRE(sel.status == rt::Status::Running);
   for (const auto& a : s.model.actions) {
     if (a.id == sel.action) s.chain = &a;
   }

@@ -19,12 +19,12 @@ Selection run(const BtNode& t, double p, double q, double x = 0) {
 }  // namespace
 
 TEST_CASE("conditions compare one feature", "[bt_eval]") {
-  CHECK(run(cond("p"), 1, 0).status == TickStatus::Success);
-  CHECK(run(cond("p"), 0.5, 0).status == TickStatus::Failure);  // IsTrue is > 0.5
-  CHECK(run(cond("x", CompareOp::LessEq, 2), 0, 0, 2).status == TickStatus::Success);
-  CHECK(run(cond("x", CompareOp::LessEq, 2), 0, 0, 2.01).status == TickStatus::Failure);
-  CHECK(run(cond("x", CompareOp::Greater, 2), 0, 0, 2).status == TickStatus::Failure);
-  CHECK(run(cond("x", CompareOp::Greater, 2), 0, 0, 3).status == TickStatus::Success);
+  CHECK(run(cond("p"), 1, 0).status == Status::Success);
+  CHECK(run(cond("p"), 0.5, 0).status == Status::Failure);  // IsTrue is > 0.5
+  CHECK(run(cond("x", CompareOp::LessEq, 2), 0, 0, 2).status == Status::Success);
+  CHECK(run(cond("x", CompareOp::LessEq, 2), 0, 0, 2.01).status == Status::Failure);
+  CHECK(run(cond("x", CompareOp::Greater, 2), 0, 0, 2).status == Status::Failure);
+  CHECK(run(cond("x", CompareOp::Greater, 2), 0, 0, 3).status == Status::Success);
 }
 
 TEST_CASE("a priority fallback of sequences selects the first branch whose conditions hold",
@@ -33,12 +33,12 @@ TEST_CASE("a priority fallback of sequences selects the first branch whose condi
                         {with(BtKind::Sequence, {cond("p"), cond("q")}),  // goal: Success
                          with(BtKind::ReactiveSequence, {cond("p"), act("A")}),
                          with(BtKind::ReactiveSequence, {cond("q"), act("B")})});
-  CHECK(run(t, 1, 1).status == TickStatus::Success);
+  CHECK(run(t, 1, 1).status == Status::Success);
   CHECK(run(t, 1, 1).action.empty());
   CHECK(run(t, 1, 0).action == "A");
-  CHECK(run(t, 1, 0).status == TickStatus::Running);
+  CHECK(run(t, 1, 0).status == Status::Running);
   CHECK(run(t, 0, 1).action == "B");
-  CHECK(run(t, 0, 0).status == TickStatus::Failure);
+  CHECK(run(t, 0, 0).status == Status::Failure);
   const double v[3] = {1, 1, 0};
   const BtEvaluator e(t, kFeatures);
   CHECK(e.label(v, "GOAL") == "GOAL");
@@ -54,17 +54,16 @@ TEST_CASE("sequence variants and fallbacks stop at the first running action", "[
   for (BtKind k : {BtKind::Fallback, BtKind::ReactiveFallback}) {
     const BtNode t = with(k, {cond("p"), act("B"), act("C")});
     CHECK(run(t, 0, 0).action == "B");
-    CHECK(run(t, 1, 0).status == TickStatus::Success);
+    CHECK(run(t, 1, 0).status == Status::Success);
   }
 }
 
 TEST_CASE("decorators", "[bt_eval]") {
   const BtNode inv = with(BtKind::Inverter, {cond("p")});
-  CHECK(run(inv, 1, 0).status == TickStatus::Failure);
-  CHECK(run(inv, 0, 0).status == TickStatus::Success);
-  CHECK(run(with(BtKind::Inverter, {act("A")}), 0, 0).status == TickStatus::Running);
-  CHECK(run(with(BtKind::RetryUntilSuccessful, {cond("p")}, 3), 0, 0).status ==
-        TickStatus::Failure);
+  CHECK(run(inv, 1, 0).status == Status::Failure);
+  CHECK(run(inv, 0, 0).status == Status::Success);
+  CHECK(run(with(BtKind::Inverter, {act("A")}), 0, 0).status == Status::Running);
+  CHECK(run(with(BtKind::RetryUntilSuccessful, {cond("p")}, 3), 0, 0).status == Status::Failure);
   CHECK(run(with(BtKind::Timeout, {act("A")}, 100), 0, 0).action == "A");
 }
 
@@ -73,12 +72,12 @@ TEST_CASE("parallel: M of N", "[bt_eval]") {
   const auto par = [](std::uint32_t m) {
     return with(BtKind::Parallel, {cond("p"), cond("q"), act("A")}, m);
   };
-  CHECK(run(par(2), 1, 1).status == TickStatus::Success);
-  CHECK(run(par(2), 1, 0).status == TickStatus::Running);  // 1 ok, 1 failed, 1 running
+  CHECK(run(par(2), 1, 1).status == Status::Success);
+  CHECK(run(par(2), 1, 0).status == Status::Running);  // 1 ok, 1 failed, 1 running
   CHECK(run(par(2), 1, 0).action == "A");
-  CHECK(run(par(2), 0, 0).status == TickStatus::Failure);  // 2 failed > 3 - 2
-  CHECK(run(par(3), 1, 0).status == TickStatus::Failure);  // 1 failed > 0
-  CHECK(run(par(1), 0, 1).status == TickStatus::Success);
+  CHECK(run(par(2), 0, 0).status == Status::Failure);  // 2 failed > 3 - 2
+  CHECK(run(par(3), 1, 0).status == Status::Failure);  // 1 failed > 0
+  CHECK(run(par(1), 0, 1).status == Status::Success);
 }
 
 TEST_CASE("unknown features are an error, scores count labels", "[bt_eval]") {

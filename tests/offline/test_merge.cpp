@@ -88,7 +88,7 @@ TEST_CASE("a model's tree: goal check first, each chain selected in its own stat
   // The goal check returns Success in the goal state without starting anything.
   const BtEvaluator e(*m.bt, m.features);
   const double goal[3] = {0, 1, 0};
-  CHECK(e.evaluate(goal).status == TickStatus::Success);
+  CHECK(e.evaluate(goal).status == Status::Success);
   const double start[3] = {1, 0, 0};
   CHECK(e.evaluate(start).action == "demo_t0");
 }
@@ -140,7 +140,7 @@ TEST_CASE("merge: union of features, clashing ids renamed, one tree over both D"
   const double o2_carry[4] = {0, 1, 1, 0};  // S0, S1, SH, S2
   CHECK(e.evaluate(o2_carry).action == "demo_t1_m1");
   const double o1_goal[4] = {0, 1, 0, 0};
-  CHECK(e.evaluate(o1_goal).status == TickStatus::Success);
+  CHECK(e.evaluate(o1_goal).status == Status::Success);
 }
 
 TEST_CASE("merge: ids stay unique even against earlier renames", "[merge]") {

@@ -24,10 +24,11 @@
 
 namespace btdmp::learn {
 
-enum class TickStatus : std::uint8_t { Success, Failure, Running };
+// The runtime's statuses (btdmp/rt/vocabulary.hpp); one tick from a fresh tree never gives Idle.
+using rt::Status;
 
 struct Selection {
-  TickStatus status = TickStatus::Failure;
+  Status status = Status::Failure;
   std::string action;  // the Action that was started (Running), else empty
 };
 
@@ -54,7 +55,7 @@ class BtEvaluator {
     std::size_t action;  // index into actions_
   };
   std::size_t add(const BtNode& n, const std::vector<std::string>& features);
-  TickStatus tick(std::size_t i, const double* x, std::size_t& action) const;
+  Status tick(std::size_t i, const double* x, std::size_t& action) const;
 
   std::vector<Flat> flat_;
   std::vector<std::size_t> children_;  // child indices, contiguous per node
