@@ -351,13 +351,19 @@ std::string describe_node(const rt::ModelCheck& c, const Tables& t) {
   const std::string w = where(t.node_paths.at(c.index), named);
   const std::string count = std::to_string(n.child_count);
   switch (c.error) {
-    case rt::ModelError::BadArity:
-      if (rt::is_decorator(n.kind) && n.child_count != 1) {
-        return w + ": a decorator has exactly one child, not " + count;
+    case rt::ModelError::BadArity:  // the kind's arity rule, which validate() found broken
+      switch (rt::arity(n.kind)) {
+        case rt::Arity::Leaf:
+          return w + ": a leaf has no children";
+        case rt::Arity::One:
+          return w + ": a decorator has exactly one child, not " + count;
+        case rt::Arity::AtLeastOne:
+          return w + ": no children";
       }
-      if (rt::is_leaf(n.kind) && n.child_count != 0) return w + ": a leaf has no children";
-      if (rt::is_composite(n.kind) && n.child_count == 0) return w + ": no children";
-      return w + ": " + rt::info(n.kind).port + " " + learn::arg_rule_text(n.kind, n.child_count);
+      return w + ": " + rt::to_string(c.error);
+    case rt::ModelError::BadArgument:
+      return w + ": " + rt::info(n.kind).port + " " + std::to_string(n.arg) + " " +
+             learn::arg_rule_text(n.kind, n.child_count);
     case rt::ModelError::BadParallelThreshold:
       return w + ": success_count " + std::to_string(n.arg) + " not in 1.." + count;
     default:

@@ -9,8 +9,8 @@
 namespace btdmp::rt {
 namespace {
 
-constexpr ModelCheck at(ModelError e, Table table, std::uint32_t index) {
-  return ModelCheck{e, table, index, Limit::None, 0, 0};
+constexpr ModelCheck at(ModelError e, Table table, std::uint32_t index, std::uint32_t found = 0) {
+  return ModelCheck{e, table, index, Limit::None, 0, found};
 }
 constexpr ModelCheck over(Limit limit, std::uint32_t allowed, std::uint32_t found,
                           Table table = Table::Capacity, std::uint32_t index = 0) {
@@ -28,12 +28,17 @@ bool fits(std::uint32_t offset, std::uint32_t count, std::uint32_t size) {
   return offset <= size && count <= size - offset;
 }
 
-// Arity, argument and references of node i (rules from vocabulary.hpp). Action indices are
-// checked only with `actions` (validate_tree() leaves them to the motion layer).
-ModelError check_node(const Model& m, const Node& n, bool actions) {
-  if (!is_valid(n.kind) || !arity_ok(n.kind, n.child_count)) return ModelError::BadArity;
+// Kind, arity, argument and references of node i (rules from vocabulary.hpp); `found` is the
+// child count or the argument that broke the rule. Action indices are checked only with `actions`
+// (validate_tree() leaves them to the motion layer).
+ModelError check_node(const Model& m, const Node& n, bool actions, std::uint32_t& found) {
+  found = n.child_count;
+  if (!is_valid(n.kind)) return ModelError::BadKind;
+  if (!arity_ok(n.kind, n.child_count)) return ModelError::BadArity;
+  found = n.arg;
   if (!arg_ok(n.kind, n.arg, n.child_count)) {
-    return n.kind == NodeKind::Parallel ? ModelError::BadParallelThreshold : ModelError::BadArity;
+    return n.kind == NodeKind::Parallel ? ModelError::BadParallelThreshold
+                                        : ModelError::BadArgument;
   }
   if (n.kind == NodeKind::Condition) {
     if (n.arg >= m.condition_count) return ModelError::UnknownCondition;
@@ -58,8 +63,10 @@ ModelCheck check_tree(const Model& m, const Capacity& cap, bool actions) {
       ++depth;
     }
     const Node& n = m.nodes[i];
-    if (const ModelError e = check_node(m, n, actions); e != ModelError::Ok)
-      return at(e, Table::Nodes, i);
+    std::uint32_t found = 0;
+    if (const ModelError e = check_node(m, n, actions, found); e != ModelError::Ok) {
+      return at(e, Table::Nodes, i, found);
+    }
     if (n.child_count == 0) continue;
     if (n.first_child >= m.node_count || n.child_count > m.node_count - n.first_child) {
       return at(ModelError::ChildOutOfRange, Table::Nodes, i);
@@ -77,7 +84,9 @@ ModelCheck check_tree(const Model& m, const Capacity& cap, bool actions) {
 ModelCheck check_conditions(const Model& m) {
   for (std::uint16_t c = 0; c < m.condition_count; ++c) {
     const ConditionSpec& spec = m.conditions[c];
-    if (!is_valid(spec.op)) return at(ModelError::BadArity, Table::Conditions, c);
+    if (!is_valid(spec.op)) {
+      return at(ModelError::BadCompareOp, Table::Conditions, c, static_cast<std::uint8_t>(spec.op));
+    }
     if (spec.feature >= m.feature_count)
       return at(ModelError::UnknownFeature, Table::Conditions, c);
     if (!std::isfinite(spec.threshold)) return at(ModelError::NonFiniteParam, Table::Conditions, c);
@@ -283,7 +292,7 @@ const char* to_string(ModelError e) {
     case ModelError::NotATree:
       return "node table is not a breadth-first tree";
     case ModelError::BadArity:
-      return "node has the wrong number of children or a bad argument";
+      return "node has the wrong number of children for its kind";
     case ModelError::BadParallelThreshold:
       return "parallel threshold is 0 or above child count";
     case ModelError::UnknownCondition:
@@ -310,6 +319,12 @@ const char* to_string(ModelError e) {
       return "feature debounce time above the limit";
     case ModelError::BadStartConstants:
       return "DMP start constants not for this DMP, not finite, or with a window past its bases";
+    case ModelError::BadKind:
+      return "node kind is none of the vocabulary's";
+    case ModelError::BadArgument:
+      return "node argument breaks its kind's rule";
+    case ModelError::BadCompareOp:
+      return "condition compare op is none of the vocabulary's";
   }
   return "unknown model error";
 }

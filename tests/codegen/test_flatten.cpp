@@ -154,6 +154,25 @@ TEST_CASE("flatten: errors name the node, feature, action or DMP") {
     CHECK(flatten_error(m) ==
           "bt node /children/1 (Inverter): a decorator has exactly one child, not 2");
   }
+  SECTION("an action with a child") {
+    m.bt->children[0].children[1].children.push_back(test::act("A0"));
+    CHECK(flatten_error(m) == "bt node /children/0/children/1 (Action): a leaf has no children");
+  }
+  SECTION("an empty composite") {
+    m.bt->children[0].children.clear();
+    CHECK(flatten_error(m) == "bt node /children/0 (ReactiveSequence): no children");
+  }
+  SECTION("a Retry of no attempts") {
+    m.bt->children[2].children[2].arg = 0;
+    CHECK(
+        flatten_error(m) ==
+        "bt node /children/2/children/2 (RetryUntilSuccessful): num_attempts 0 must be at least 1");
+  }
+  SECTION("a Timeout past the tree's clock") {
+    m.bt->children[2].children[1].arg = 3'600'001;
+    CHECK(flatten_error(m) ==
+          "bt node /children/2/children/1 (Timeout): msec 3600001 must be at most 3600000");
+  }
   SECTION("parallel threshold above its children") {
     m.bt->children[2].arg = 4;
     CHECK(flatten_error(m) == "bt node /children/2 (Parallel): success_count 4 not in 1..3");

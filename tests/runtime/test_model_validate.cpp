@@ -2,6 +2,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <set>
+#include <string>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -84,6 +86,21 @@ TEST_CASE("structural errors in the node table") {
     CHECK(c == ModelError::BadArity);
     CHECK(c.table == Table::Nodes);
     CHECK(c.index == 4);
+    CHECK(c.found == 1);  // the child count
+  }
+  SECTION("a decorator with two children") {
+    t.nodes[0] = rt::Node{NodeKind::Inverter, 1, 2, 0};
+    const rt::ModelCheck c = t.check();
+    CHECK(c == ModelError::BadArity);
+    CHECK(c.index == 0);
+    CHECK(c.found == 2);
+  }
+  SECTION("a kind outside the vocabulary") {
+    t.nodes[4].kind = static_cast<NodeKind>(rt::kNodeKindCount);
+    const rt::ModelCheck c = t.check();
+    CHECK(c == ModelError::BadKind);
+    CHECK(c.table == Table::Nodes);
+    CHECK(c.index == 4);
   }
   SECTION("empty composite") {
     t.nodes.resize(1);
@@ -117,10 +134,28 @@ TEST_CASE("structural errors in the node table") {
     t.nodes[1] = rt::Node{NodeKind::Condition, 0, 0, 0};
     t.nodes.resize(2);
     const rt::ModelCheck c = t.check();
-    CHECK(c == ModelError::BadArity);
+    CHECK(c == ModelError::BadArgument);
+    CHECK(c.table == Table::Nodes);
     CHECK(c.index == 0);
+    CHECK(c.found == rt::kMaxTimeoutMs + 1);
     t.nodes[0].arg = rt::kMaxTimeoutMs;
     CHECK(t.check() == ModelError::Ok);
+  }
+  SECTION("a Retry of no attempts") {
+    t.nodes.resize(2);
+    t.nodes[0] = rt::Node{NodeKind::RetryUntilSuccessful, 1, 1, 0};
+    t.nodes[1] = rt::Node{NodeKind::Condition, 0, 0, 0};
+    const rt::ModelCheck c = t.check();
+    CHECK(c == ModelError::BadArgument);
+    CHECK(c.index == 0);
+    CHECK(c.found == 0);
+    t.nodes[0].arg = 1;
+    CHECK(t.check() == ModelError::Ok);
+  }
+  SECTION("a child-count error comes before an argument error") {
+    t.nodes.resize(1);
+    t.nodes[0] = rt::Node{NodeKind::RetryUntilSuccessful, 0, 0, 0};  // no child, 0 attempts
+    CHECK(t.check() == ModelError::BadArity);
   }
 }
 
@@ -129,6 +164,15 @@ TEST_CASE("reference errors") {
   SECTION("unknown condition") {
     t.nodes[4].arg = 6;
     CHECK(t.check() == ModelError::UnknownCondition);
+  }
+  SECTION("a compare op outside the vocabulary") {
+    REQUIRE(t.conditions.size() >= 2);
+    t.conditions[1].op = static_cast<rt::CompareOp>(rt::kCompareOpCount);
+    const rt::ModelCheck c = t.check();
+    CHECK(c == ModelError::BadCompareOp);
+    CHECK(c.table == Table::Conditions);
+    CHECK(c.index == 1);
+    CHECK(c.found == rt::kCompareOpCount);
   }
   SECTION("unknown feature") {
     t.conditions[0].feature = 6;
@@ -239,11 +283,16 @@ TEST_CASE("generated start constants: for their DMP, finite, windows within n_ba
 }
 
 TEST_CASE("every error has its own description") {
-  for (int e = 0; e <= static_cast<int>(ModelError::BadStartConstants); ++e) {
+  std::set<std::string> texts;
+  const int last = static_cast<int>(ModelError::BadCompareOp);  // the last code
+  for (int e = 0; e <= last; ++e) {
     const char* text = rt::to_string(static_cast<ModelError>(e));
     REQUIRE(text != nullptr);
     CHECK(std::string(text) != "unknown model error");
+    texts.insert(text);
   }
+  CHECK(texts.size() == static_cast<std::size_t>(last) + 1);
+  CHECK(std::string(rt::to_string(static_cast<ModelError>(last + 1))) == "unknown model error");
 }
 
 TEST_CASE("validate_tree checks the tree alone: no DMP, action table or parameters needed") {

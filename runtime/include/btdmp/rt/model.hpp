@@ -115,7 +115,7 @@ enum class ModelError : std::uint8_t {
   ChildOutOfRange,       // a child range runs past the node table
   NotATree,              // a node is the child of none or of several, or precedes its parent
   BadArity,              // decorator without exactly one child, leaf with children, empty composite
-  BadParallelThreshold,  // M = 0 or M > N
+  BadParallelThreshold,  // Parallel M = 0 or M > N (the ParallelM argument rule)
   UnknownCondition,      // Condition arg out of range
   UnknownAction,         // Action arg out of range
   UnknownDmp,            // action chain references a DMP id out of range, or is empty
@@ -129,6 +129,11 @@ enum class ModelError : std::uint8_t {
   BadDebounce,            // a feature's debounce_us is above kMaxDebounceUs
   BadStartConstants,      // dmp_constants[d] is not for dmps[d], is not finite, or its basis
                           // window runs past n_basis
+  // Added last so that the codes above keep their values.
+  BadKind,       // a node's kind is not a NodeKind (found = child count)
+  BadArgument,   // a node's arg breaks its kind's ArgRule other than ParallelM: Retry attempts 0,
+                 // Timeout above kMaxTimeoutMs (found = the arg)
+  BadCompareOp,  // a condition's op is not a CompareOp (found = the op's value)
 };
 
 // Where validate() found a problem.
@@ -152,7 +157,10 @@ struct ModelCheck {
   std::uint32_t index = 0;    // entry of `table` that broke the rule
   Limit limit = Limit::None;  // CapacityExceeded: which capacity
   std::uint32_t allowed = 0;  // CapacityExceeded: the capacity (or the bound that was broken)
-  std::uint32_t found = 0;    // CapacityExceeded: what the model needs (or the offending value)
+  // CapacityExceeded: what the model needs; otherwise the offending value: a node's child count
+  // (BadKind, BadArity) or arg (BadArgument, BadParallelThreshold, UnknownCondition, UnknownAction,
+  // UnknownFeature: the condition index), a condition's op (BadCompareOp), a debounce time.
+  std::uint32_t found = 0;
 
   constexpr bool ok() const { return error == ModelError::Ok; }
   friend constexpr bool operator==(const ModelCheck& check, ModelError e) {
