@@ -102,20 +102,45 @@ void write_name_table(std::ostringstream& o, const std::string& ident, const std
   o << "};\n";
 }
 
-// A C++ identifier for a model name: other characters become '_', a leading digit or a keyword
-// gets a prefix or suffix, and a name that collides with an earlier one gets its index appended.
+// The C++20 keywords and alternative tokens (and/or/not/...), plus the identifiers with a special
+// meaning (final, override, import, module), none of which may name a constant.
+bool is_keyword(const std::string& id) {
+  // clang-format off
+  static const std::vector<std::string> kKeywords = {
+      "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break",
+      "case", "catch", "char", "char8_t", "char16_t", "char32_t", "class", "compl", "concept",
+      "const", "consteval", "constexpr", "constinit", "const_cast", "continue", "co_await",
+      "co_return", "co_yield", "decltype", "default", "delete", "do", "double", "dynamic_cast",
+      "else", "enum", "explicit", "export", "extern", "false", "final", "float", "for", "friend",
+      "goto", "if", "import", "inline", "int", "long", "module", "mutable", "namespace", "new",
+      "noexcept", "not", "not_eq", "nullptr", "operator", "or", "or_eq", "override", "private",
+      "protected", "public", "register", "reinterpret_cast", "requires", "return", "short",
+      "signed", "sizeof", "static", "static_assert", "static_cast", "struct", "switch", "template",
+      "this", "thread_local", "throw", "true", "try", "typedef", "typeid", "typename", "union",
+      "unsigned", "using", "virtual", "void", "volatile", "wchar_t", "while", "xor", "xor_eq",
+  };
+  // clang-format on
+  return std::find(kKeywords.begin(), kKeywords.end(), id) != kKeywords.end();
+}
+
+// A C++ identifier for a model name. Other characters become '_' and runs of '_' one '_', so no
+// identifier holds the reserved "__"; a name that would start with a digit or '_' (reserved
+// before an uppercase letter) gets an 'n' in front; a keyword gets a '_' behind. A name already
+// taken gets "_<index>" (or "<index>" after a trailing '_'), again until it is unique: the
+// suffixed name can itself be taken ("b-" at index 3 after "b_" and "b_3" becomes "b_3_3").
 std::string identifier(const std::string& name, std::size_t index,
                        std::vector<std::string>& taken) {
-  static const std::vector<std::string> kKeywords = {
-      "and",    "auto",   "bool",   "break", "case",  "char",     "class", "const",  "default",
-      "delete", "do",     "double", "else",  "enum",  "false",    "float", "for",    "if",
-      "int",    "long",   "new",    "not",   "or",    "return",   "short", "signed", "static",
-      "struct", "switch", "this",   "true",  "union", "unsigned", "void",  "while",  "xor"};
   std::string id;
-  for (const char ch : name) id += std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
-  if (id.empty() || std::isdigit(static_cast<unsigned char>(id[0]))) id = "n" + id;
-  if (std::find(kKeywords.begin(), kKeywords.end(), id) != kKeywords.end()) id += "_";
-  if (std::find(taken.begin(), taken.end(), id) != taken.end()) id += "_" + std::to_string(index);
+  for (const char ch : name) {
+    const char c = std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
+    if (c != '_' || id.empty() || id.back() != '_') id += c;
+  }
+  if (id.empty() || id[0] == '_' || std::isdigit(static_cast<unsigned char>(id[0]))) id = "n" + id;
+  if (is_keyword(id)) id += "_";
+  const auto is_taken = [&taken](const std::string& s) {
+    return std::find(taken.begin(), taken.end(), s) != taken.end();
+  };
+  while (is_taken(id)) id += (id.back() == '_' ? "" : "_") + std::to_string(index);
   taken.push_back(id);
   return id;
 }

@@ -24,7 +24,10 @@ target_include_directories(codegen_tests PRIVATE codegen/support)
 target_compile_definitions(codegen_tests PRIVATE
   BTDMP_CODEGEN_TEST_MODEL="${codegen_model}"
   BTDMP_CODEGEN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/codegen"
-  BTDMP_CODEGEN_SCRATCH="${codegen_dir}/scratch")
+  BTDMP_CODEGEN_SCRATCH="${codegen_dir}/scratch"
+  # test_identifiers.cpp compiles a generated header with the build's compiler.
+  BTDMP_CODEGEN_CXX="${CMAKE_CXX_COMPILER}"
+  BTDMP_CODEGEN_RUNTIME_INCLUDE="${PROJECT_SOURCE_DIR}/runtime/include")
 set(codegen_generated ${CMAKE_CURRENT_BINARY_DIR}/btdmp_models/eq)
 
 # The float build: btdmp::runtime_f32 and the same generated .cpp (regenerated into a separate
