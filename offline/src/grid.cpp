@@ -98,33 +98,28 @@ void atomic_min(std::atomic<double>& target, double value) {
 
 }  // namespace
 
-GridResult grid_search(const PoseSeries& series, const GridOptions& options, std::size_t first,
-                       std::size_t last) {
-  const auto started = std::chrono::steady_clock::now();
-  if (options.basis.empty() || options.alpha.empty()) {
-    throw std::invalid_argument("grid_search: empty grid");
-  }
-  if (last == kWholeSeries) last = series.size() - 1;
-  if (series.size() < 2 || last >= series.size() || last <= first) {
-    throw std::invalid_argument("grid_search: segment of < 2 samples");
-  }
-  const PoseSeries segment = series.slice(first, last);
-  if (options.score_points >= 2 && segment.size() > options.score_points) {
-    // A long segment is learned on score_points samples over the same span: the same motion,
-    // at a bounded cost per candidate (docs/learning.md, "Long demonstrations").
-    GridOptions inner = options;
-    inner.score_points = 0;
-    GridResult r = grid_search(resample(segment, options.score_points), inner);
-    r.dtw *= static_cast<double>(segment.size()) / static_cast<double>(options.score_points);
-    r.samples = segment.size();
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    return r;
-  }
-  const FitTargets targets = prepare_fit(series, options.fit, first, last);
-  const Points demo = pose_points(segment, options.orientation_weight);
-  const unsigned threads = resolve_threads(options.threads);
+namespace {
 
-  // Candidates in (N, alpha) order, so that ties go to the fewest bases, then the smallest alpha.
+double seconds_since(std::chrono::steady_clock::time_point started) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+}
+
+// A long segment is learned on score_points samples over the same span: the same motion, at a
+// bounded cost per candidate (docs/learning.md, "Long demonstrations"). The DTW is scaled back
+// to the segment's own sample count, so that thresholds per sample mean the same either way.
+GridResult grid_search_resampled(const PoseSeries& segment, const GridOptions& options,
+                                 std::chrono::steady_clock::time_point started) {
+  GridOptions inner = options;
+  inner.score_points = 0;
+  GridResult r = grid_search(resample(segment, options.score_points), inner);
+  r.dtw *= static_cast<double>(segment.size()) / static_cast<double>(options.score_points);
+  r.samples = segment.size();
+  r.seconds = seconds_since(started);
+  return r;
+}
+
+// Candidates in (N, alpha) order, so that ties go to the fewest bases, then the smallest alpha.
+std::vector<Candidate> make_candidates(const GridOptions& options) {
   std::vector<int> basis = options.basis;
   std::vector<double> alphas = options.alpha;
   const bool valid =
@@ -144,6 +139,13 @@ GridResult grid_search(const PoseSeries& series, const GridOptions& options, std
       cand.push_back(std::move(c));
     }
   }
+  return cand;
+}
+
+// Pass 1: fit and roll out every candidate, and bound its DTW by the diagonal warp path.
+void fit_and_bound(std::vector<Candidate>& cand, const FitTargets& targets,
+                   const PoseSeries& segment, const Points& demo, const GridOptions& options,
+                   unsigned threads) {
   detail::parallel_for(cand.size(), threads, [&](std::size_t i) {
     Candidate& c = cand[i];
     c.dmp = fit_dmp(targets, c.n_basis, c.alpha, options.fit);
@@ -153,7 +155,12 @@ GridResult grid_search(const PoseSeries& series, const GridOptions& options, std
     c.bound = diagonal_cost(demo, c.points);
     if (!std::isfinite(c.bound)) c.bound = std::numeric_limits<double>::infinity();
   });
+}
 
+// Pass 2: DTW in increasing order of the bound, each abandoned (infinite) once it cannot beat
+// the best so far. Returns how many were abandoned.
+std::size_t score_by_dtw(std::vector<Candidate>& cand, const Points& demo,
+                         const GridOptions& options, unsigned threads) {
   std::vector<std::size_t> order(cand.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
@@ -173,7 +180,12 @@ GridResult grid_search(const PoseSeries& series, const GridOptions& options, std
       atomic_min(best, c.dtw);
     }
   });
+  return abandoned.load();
+}
 
+// The minimum DTW, scanned in (N, alpha) order so that the result is the same for any thread
+// count.
+std::size_t choose_candidate(const std::vector<Candidate>& cand) {
   std::size_t chosen = 0;
   for (std::size_t i = 1; i < cand.size(); ++i) {
     if (cand[i].dtw < cand[chosen].dtw) chosen = i;  // strict: ties keep the earlier (N, alpha)
@@ -181,15 +193,41 @@ GridResult grid_search(const PoseSeries& series, const GridOptions& options, std
   if (!std::isfinite(cand[chosen].dtw)) {
     throw std::runtime_error("grid_search: no candidate has a finite DTW (non-finite rollout?)");
   }
+  return chosen;
+}
+
+}  // namespace
+
+GridResult grid_search(const PoseSeries& series, const GridOptions& options, std::size_t first,
+                       std::size_t last) {
+  const auto started = std::chrono::steady_clock::now();
+  if (options.basis.empty() || options.alpha.empty()) {
+    throw std::invalid_argument("grid_search: empty grid");
+  }
+  if (last == kWholeSeries) last = series.size() - 1;
+  if (series.size() < 2 || last >= series.size() || last <= first) {
+    throw std::invalid_argument("grid_search: segment of < 2 samples");
+  }
+  const PoseSeries segment = series.slice(first, last);
+  if (options.score_points >= 2 && segment.size() > options.score_points) {
+    return grid_search_resampled(segment, options, started);
+  }
+  const FitTargets targets = prepare_fit(series, options.fit, first, last);
+  const Points demo = pose_points(segment, options.orientation_weight);
+  const unsigned threads = resolve_threads(options.threads);
+  std::vector<Candidate> cand = make_candidates(options);
+  fit_and_bound(cand, targets, segment, demo, options, threads);
+  const std::size_t abandoned = score_by_dtw(cand, demo, options, threads);
+  const std::size_t chosen = choose_candidate(cand);
+
   GridResult result;
   result.dmp = std::move(cand[chosen].dmp);
   result.start = targets.start;
   result.dtw = cand[chosen].dtw;
   result.samples = segment.size();
   result.candidates = cand.size();
-  result.abandoned = abandoned.load();
-  result.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  result.abandoned = abandoned;
+  result.seconds = seconds_since(started);
   return result;
 }
 
