@@ -104,6 +104,141 @@ RuntimeGuards merge_guards(const std::vector<LearnedModel>& models) {
 }
 }  // namespace
 
+namespace {
+
+// Ids already taken by earlier inputs: a later input's clashing id is the one renamed.
+struct TakenIds {
+  std::set<std::string> dmps;
+  std::set<std::string> actions;
+  std::set<std::string> demos;
+};
+
+// An input's old id -> its id in the merged model.
+using Renames = std::map<std::string, std::string>;
+
+// The union of the inputs' features, in first-seen order.
+std::vector<std::string> union_features(const std::vector<LearnedModel>& models) {
+  std::vector<std::string> features;
+  for (const LearnedModel& in : models) {
+    for (const std::string& f : in.features) {
+      if (std::find(features.begin(), features.end(), f) == features.end()) {
+        features.push_back(f);
+      }
+    }
+  }
+  return features;
+}
+
+void check_features(const LearnedModel& in, const std::vector<std::string>& features,
+                    const std::vector<std::string>& names, std::size_t k,
+                    const std::optional<double>& fill) {
+  for (const std::string& f : features) {
+    if (std::find(in.features.begin(), in.features.end(), f) == in.features.end() && !fill) {
+      throw ModelFileError("merge: " + model_name(names, k) + " has no feature '" + f +
+                           "' that another model has; give a value for missing features " +
+                           "(--fill-missing) or learn it with that feature");
+    }
+  }
+}
+
+// Appends input k's DMPs under unique ids; returns the renaming for its actions' chains.
+Renames append_dmps(const LearnedModel& in, std::size_t k, TakenIds& taken, MergeResult& out) {
+  Renames dmp_map;
+  for (const DmpEntry& e : in.dmps) {
+    DmpEntry copy = e;
+    copy.id = take_unique(e.id, k, taken.dmps);
+    if (copy.id != e.id) {
+      out.dmps.push_back({k, e.id, copy.id});
+    }
+    dmp_map[e.id] = copy.id;
+    out.model.dmps.push_back(std::move(copy));
+  }
+  return dmp_map;
+}
+
+// Unique names for every demo input k mentions (in actions, reports or DMP segments), so that
+// each demo's goal row stays its own.
+Renames rename_demos(const LearnedModel& in, std::size_t k, TakenIds& taken, MergeResult& out) {
+  std::set<std::string> own_demos;
+  for (const ActionChain& a : in.actions) {
+    own_demos.insert(a.demo);
+  }
+  for (const TrajectoryReport& t : in.report.trajectories) {
+    own_demos.insert(t.demo);
+  }
+  for (const DmpEntry& e : in.dmps) {
+    own_demos.insert(e.segment.demo);
+  }
+  Renames demo_map;
+  for (const std::string& demo : own_demos) {
+    demo_map[demo] = take_unique(demo, k, taken.demos);
+    if (demo_map[demo] != demo) {
+      out.demos.push_back({k, demo, demo_map[demo]});
+    }
+  }
+  return demo_map;
+}
+
+std::string renamed_dmp(const Renames& dmp_map, const std::string& id) {
+  const auto it = dmp_map.find(id);
+  return it == dmp_map.end() ? id : it->second;
+}
+
+// Appends input k's actions under unique ids, their chains and demos renamed, a missing
+// feature filled with `fill` (check_features has made sure there is one).
+void append_actions(const LearnedModel& in, std::size_t k, const Renames& dmp_map,
+                    Renames& demo_map, const std::optional<double>& fill, TakenIds& taken,
+                    MergeResult& out) {
+  LearnedModel& m = out.model;
+  for (const ActionChain& a : in.actions) {
+    ActionChain copy = a;
+    copy.id = take_unique(a.id, k, taken.actions);
+    if (copy.id != a.id) {
+      out.actions.push_back({k, a.id, copy.id});
+    }
+    for (std::string& d : copy.dmps) {
+      d = renamed_dmp(dmp_map, d);
+    }
+    copy.demo = demo_map[a.demo];
+    for (const std::string& f : m.features) {
+      if (copy.conditions.count(f) == 0 && fill) {
+        copy.conditions[f] = *fill;
+      }
+    }
+    m.actions.push_back(std::move(copy));
+  }
+}
+
+void append_trajectories(const LearnedModel& in, const Renames& dmp_map, Renames& demo_map,
+                         LearnedModel& m) {
+  for (const TrajectoryReport& t : in.report.trajectories) {
+    TrajectoryReport copy = t;
+    copy.demo = demo_map[t.demo];
+    for (std::string& d : copy.dmps) {
+      d = renamed_dmp(dmp_map, d);
+    }
+    m.report.trajectories.push_back(std::move(copy));
+  }
+}
+
+// Input k into the merged model: its DMPs, demos, actions and reports, renamed where taken.
+void merge_one(const LearnedModel& in, std::size_t k, const std::vector<std::string>& names,
+               const std::optional<double>& fill, TakenIds& taken, MergeResult& out) {
+  LearnedModel& m = out.model;
+  check_features(in, m.features, names, k, fill);
+  const Renames dmp_map = append_dmps(in, k, taken, out);
+  Renames demo_map = rename_demos(in, k, taken, out);
+  // The DMPs just appended still name their segment's demo by its old name.
+  for (std::size_t i = m.dmps.size() - in.dmps.size(); i < m.dmps.size(); ++i) {
+    m.dmps[i].segment.demo = demo_map[m.dmps[i].segment.demo];
+  }
+  append_actions(in, k, dmp_map, demo_map, fill, taken, out);
+  append_trajectories(in, dmp_map, demo_map, m);
+  m.report.total_seconds += in.report.total_seconds;
+}
+
+}  // namespace
+
 MergeResult merge_models(const std::vector<LearnedModel>& models,
                          const std::vector<std::string>& names, const MergeOptions& options) {
   if (models.empty()) {
@@ -111,88 +246,13 @@ MergeResult merge_models(const std::vector<LearnedModel>& models,
   }
   MergeResult out;
   LearnedModel& m = out.model;
-  for (const LearnedModel& in : models) {
-    for (const std::string& f : in.features) {
-      if (std::find(m.features.begin(), m.features.end(), f) == m.features.end()) {
-        m.features.push_back(f);
-      }
-    }
-  }
+  m.features = union_features(models);
   const std::optional<double> fill = options.bt.dataset.fill_missing;
-  std::set<std::string> dmp_ids;
-  std::set<std::string> action_ids;
-  std::set<std::string> demo_names;
+  TakenIds taken;
   m.report.settings = models.front().report.settings;
   m.runtime = merge_guards(models);
   for (std::size_t k = 0; k < models.size(); ++k) {
-    const LearnedModel& in = models[k];
-    for (const std::string& f : m.features) {
-      if (std::find(in.features.begin(), in.features.end(), f) == in.features.end() && !fill) {
-        throw ModelFileError("merge: " + model_name(names, k) + " has no feature '" + f +
-                             "' that another model has; give a value for missing features " +
-                             "(--fill-missing) or learn it with that feature");
-      }
-    }
-    std::map<std::string, std::string> dmp_map;
-    for (const DmpEntry& e : in.dmps) {
-      DmpEntry copy = e;
-      copy.id = take_unique(e.id, k, dmp_ids);
-      if (copy.id != e.id) {
-        out.dmps.push_back({k, e.id, copy.id});
-      }
-      dmp_map[e.id] = copy.id;
-      m.dmps.push_back(std::move(copy));
-    }
-    std::map<std::string, std::string> demo_map;
-    std::set<std::string> own_demos;
-    for (const ActionChain& a : in.actions) {
-      own_demos.insert(a.demo);
-    }
-    for (const TrajectoryReport& t : in.report.trajectories) {
-      own_demos.insert(t.demo);
-    }
-    for (const DmpEntry& e : in.dmps) {
-      own_demos.insert(e.segment.demo);
-    }
-    for (const std::string& demo : own_demos) {
-      demo_map[demo] = take_unique(demo, k, demo_names);
-      if (demo_map[demo] != demo) {
-        out.demos.push_back({k, demo, demo_map[demo]});
-      }
-    }
-    auto rename_dmp = [&](const std::string& id) {
-      const auto it = dmp_map.find(id);
-      return it == dmp_map.end() ? id : it->second;
-    };
-    for (std::size_t i = m.dmps.size() - in.dmps.size(); i < m.dmps.size(); ++i) {
-      m.dmps[i].segment.demo = demo_map[m.dmps[i].segment.demo];
-    }
-    for (const ActionChain& a : in.actions) {
-      ActionChain copy = a;
-      copy.id = take_unique(a.id, k, action_ids);
-      if (copy.id != a.id) {
-        out.actions.push_back({k, a.id, copy.id});
-      }
-      for (std::string& d : copy.dmps) {
-        d = rename_dmp(d);
-      }
-      copy.demo = demo_map[a.demo];
-      for (const std::string& f : m.features) {
-        if (copy.conditions.count(f) == 0 && fill) {
-          copy.conditions[f] = *fill;
-        }
-      }
-      m.actions.push_back(std::move(copy));
-    }
-    for (const TrajectoryReport& t : in.report.trajectories) {
-      TrajectoryReport copy = t;
-      copy.demo = demo_map[t.demo];
-      for (std::string& d : copy.dmps) {
-        d = rename_dmp(d);
-      }
-      m.report.trajectories.push_back(std::move(copy));
-    }
-    m.report.total_seconds += in.report.total_seconds;
+    merge_one(models[k], k, names, fill, taken, out);
   }
   out.bt = learn_model_bt(m, options.bt);
   return out;
