@@ -201,19 +201,120 @@ SegmentationResult segment_trajectory(const PoseSeries& series, const GridOption
   return out;
 }
 
+namespace {
+
+// Every demo split into its trajectories; `cleanings` gets what cleaning each demo's condition
+// columns removed, `total` the number of trajectories (for the progress report).
+std::vector<std::vector<Trajectory>> split_demos(const std::vector<Demo>& demos,
+                                                 const DemoOptions& options,
+                                                 std::vector<ConditionCleaning>& cleanings,
+                                                 std::size_t& total) {
+  std::vector<std::vector<Trajectory>> trajectories;
+  cleanings.assign(demos.size(), ConditionCleaning{});
+  total = 0;
+  for (std::size_t di = 0; di < demos.size(); ++di) {
+    trajectories.push_back(split_trajectories(demos[di], options, &cleanings[di]));
+    total += trajectories.back().size();
+  }
+  return trajectories;
+}
+
+// One demo's pose as its trajectories are learned from.
+struct DemoPose {
+  bool resampled = false;
+  PoseSeries recorded;  // uniform in time
+  SmoothChoice smoothing;
+  PoseSeries pose;  // recorded, smoothed
+};
+
+DemoPose demo_pose(const Demo& demo, const LearnOptions& options) {
+  DemoPose out;
+  // The whole demo is what the trajectories are segmented in: derivative stencils reach across
+  // condition changes. Non-uniform sample times are resampled, as many samples, once.
+  out.resampled = is_nonuniform(demo.pose);
+  out.recorded = out.resampled ? resample_uniform(demo.pose) : demo.pose;
+  // The DMPs are fitted to, and scored against, the motion without the tracker's noise: a DMP
+  // that follows the noise of one recording replays it in every trial.
+  out.smoothing = choose_smoothing(out.recorded, options.grid.orientation_weight, options.smooth);
+  out.pose = smooth_pose(out.recorded, out.smoothing.half_window);
+  return out;
+}
+
+// The segments of trajectory `tr` become DMPs "<action>_s<j>" of the model, in order, chained in
+// its action and listed, with the samples where they hand over, in its report.
+void add_segment_dmps(SegmentationResult& seg, const std::string& source, const Trajectory& tr,
+                      const PoseSeries& pose, ActionChain& chain, TrajectoryReport& rep,
+                      LearnedModel& model) {
+  for (std::size_t j = 0; j < seg.segments.size(); ++j) {
+    LearnedSegment& s = seg.segments[j];
+    DmpEntry e;
+    e.id = chain.id + "_s" + std::to_string(j);
+    e.params = std::move(s.fit.dmp);
+    e.start = std::move(s.fit.start);
+    e.segment = {source, tr.index, s.first, s.last, pose.t[s.first], pose.t[s.last]};
+    e.dtw = s.fit.dtw;
+    e.dtw_per_sample = s.fit.dtw / static_cast<double>(s.last - s.first + 1);
+    if (j > 0) rep.boundaries.push_back(s.first);
+    chain.dmps.push_back(e.id);
+    rep.dmps.push_back(e.id);
+    model.dmps.push_back(std::move(e));
+  }
+}
+
+// Algorithm 1 on one trajectory: its action, DMPs and report go into the model. `p` says which
+// trajectory this is, for the progress callback.
+void learn_trajectory(const Demo& demo, const std::string& stem, const Trajectory& tr,
+                      const DemoPose& dp, const LearnOptions& options,
+                      const ProgressCallback& progress, LearnProgress p, LearnedModel& model) {
+  if (progress) progress(p);
+  TrajectoryReport rep;
+  rep.demo = demo.source;
+  rep.trajectory = tr.index;
+  rep.first = tr.first;
+  rep.last = tr.last;
+  rep.resampled = dp.resampled;
+  rep.smoothing_half_window = dp.smoothing.half_window;
+  SegmentationResult seg = segment_trajectory(
+      dp.pose, options.grid, options.segment,
+      [&](const Attempt& a) {
+        if (!progress) return;
+        p.attempt = &a;
+        progress(p);
+      },
+      tr.first, tr.last);
+  ActionChain chain;
+  chain.id = stem + "_t" + std::to_string(tr.index);
+  chain.demo = demo.source;
+  chain.trajectory = tr.index;
+  for (std::size_t f = 0; f < demo.features.size(); ++f) {
+    chain.conditions[demo.features[f]] = tr.conditions[f];
+  }
+  add_segment_dmps(seg, demo.source, tr, dp.pose, chain, rep, model);
+  rep.attempts = std::move(seg.attempts);
+  // The recording's noise is what the report shows; the threshold was set from what is left
+  // of it after smoothing, as that is the series the DTW compares with.
+  rep.noise_floor = dp.smoothing.half_window > 0
+                        ? trajectory_noise_floor(dp.recorded, options.grid, tr.first, tr.last)
+                        : seg.noise_floor;
+  rep.smoothed_noise_floor = seg.noise_floor;
+  rep.threshold = seg.threshold;
+  rep.seconds = seg.seconds;
+  model.report.trajectories.push_back(std::move(rep));
+  model.actions.push_back(std::move(chain));
+}
+
+}  // namespace
+
 LearnedModel learn_model(const std::vector<Demo>& demos, const LearnOptions& options,
                          const ProgressCallback& progress) {
   if (demos.empty()) throw std::invalid_argument("learn_model: no demonstrations");
   const auto started = std::chrono::steady_clock::now();
   check_features(demos);
   const std::vector<std::string> stems = demo_stems(demos);
-  std::vector<std::vector<Trajectory>> trajectories;
-  std::vector<ConditionCleaning> cleanings(demos.size());
+  std::vector<ConditionCleaning> cleanings;
   std::size_t total = 0;
-  for (std::size_t di = 0; di < demos.size(); ++di) {
-    trajectories.push_back(split_trajectories(demos[di], options.demo, &cleanings[di]));
-    total += trajectories.back().size();
-  }
+  const std::vector<std::vector<Trajectory>> trajectories =
+      split_demos(demos, options.demo, cleanings, total);
 
   LearnedModel model;
   model.features = demos.front().features;
@@ -226,66 +327,10 @@ LearnedModel learn_model(const std::vector<Demo>& demos, const LearnOptions& opt
     model.runtime = runtime_guards(model.report.conditions, options.guards);
   std::size_t index = 0;
   for (std::size_t di = 0; di < demos.size(); ++di) {
-    const Demo& demo = demos[di];
-    // The whole demo is what the trajectories are segmented in: derivative stencils reach across
-    // condition changes. Non-uniform sample times are resampled, as many samples, once.
-    const bool resampled = is_nonuniform(demo.pose);
-    const PoseSeries recorded = resampled ? resample_uniform(demo.pose) : demo.pose;
-    // The DMPs are fitted to, and scored against, the motion without the tracker's noise: a DMP
-    // that follows the noise of one recording replays it in every trial.
-    const SmoothChoice smoothing =
-        choose_smoothing(recorded, options.grid.orientation_weight, options.smooth);
-    const PoseSeries pose = smooth_pose(recorded, smoothing.half_window);
+    const DemoPose dp = demo_pose(demos[di], options);
     for (const Trajectory& tr : trajectories[di]) {
-      LearnProgress p{index, total, demo.source, nullptr};
-      if (progress) progress(p);
-      TrajectoryReport rep;
-      rep.demo = demo.source;
-      rep.trajectory = tr.index;
-      rep.first = tr.first;
-      rep.last = tr.last;
-      rep.resampled = resampled;
-      rep.smoothing_half_window = smoothing.half_window;
-      SegmentationResult seg = segment_trajectory(
-          pose, options.grid, options.segment,
-          [&](const Attempt& a) {
-            if (!progress) return;
-            p.attempt = &a;
-            progress(p);
-          },
-          tr.first, tr.last);
-      ActionChain chain;
-      chain.id = stems[di] + "_t" + std::to_string(tr.index);
-      chain.demo = demo.source;
-      chain.trajectory = tr.index;
-      for (std::size_t f = 0; f < demo.features.size(); ++f) {
-        chain.conditions[demo.features[f]] = tr.conditions[f];
-      }
-      for (std::size_t j = 0; j < seg.segments.size(); ++j) {
-        LearnedSegment& s = seg.segments[j];
-        DmpEntry e;
-        e.id = chain.id + "_s" + std::to_string(j);
-        e.params = std::move(s.fit.dmp);
-        e.start = std::move(s.fit.start);
-        e.segment = {demo.source, tr.index, s.first, s.last, pose.t[s.first], pose.t[s.last]};
-        e.dtw = s.fit.dtw;
-        e.dtw_per_sample = s.fit.dtw / static_cast<double>(s.last - s.first + 1);
-        if (j > 0) rep.boundaries.push_back(s.first);
-        chain.dmps.push_back(e.id);
-        rep.dmps.push_back(e.id);
-        model.dmps.push_back(std::move(e));
-      }
-      rep.attempts = std::move(seg.attempts);
-      // The recording's noise is what the report shows; the threshold was set from what is left
-      // of it after smoothing, as that is the series the DTW compares with.
-      rep.noise_floor = smoothing.half_window > 0
-                            ? trajectory_noise_floor(recorded, options.grid, tr.first, tr.last)
-                            : seg.noise_floor;
-      rep.smoothed_noise_floor = seg.noise_floor;
-      rep.threshold = seg.threshold;
-      rep.seconds = seg.seconds;
-      model.report.trajectories.push_back(std::move(rep));
-      model.actions.push_back(std::move(chain));
+      const LearnProgress p{index, total, demos[di].source, nullptr};
+      learn_trajectory(demos[di], stems[di], tr, dp, options, progress, p, model);
       ++index;
     }
   }
