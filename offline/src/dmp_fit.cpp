@@ -274,9 +274,9 @@ void add_settle_rows(const FitTargets& tg, int n_basis, double alpha, const FitO
   }
 }
 
-}  // namespace
-
-DmpParams fit_dmp(const FitTargets& tg, int n_basis, double alpha, const FitOptions& options) {
+// A DMP with all but its weights: shape, timing, goal and bases.
+DmpParams unweighted_dmp(const FitTargets& tg, int n_basis, double alpha,
+                         const FitOptions& options) {
   DmpParams dmp;
   dmp.pos_dims = tg.pos_dims;
   dmp.has_orientation = tg.has_orientation;
@@ -286,58 +286,117 @@ DmpParams fit_dmp(const FitTargets& tg, int n_basis, double alpha, const FitOpti
   dmp.tau = tg.tau;
   dmp.goal = tg.goal_out;
   make_basis(n_basis, alpha, options.width_factor, dmp.centres, dmp.widths);
+  return dmp;
+}
 
-  const int dims = tg.dims();
-  const Eigen::Index nb = n_basis;
-  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(nb, nb);
-  // Row-major: the update for basis j touches one contiguous row of all dimensions.
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rhs =
-      Eigen::MatrixXd::Zero(nb, dims);
-  Eigen::VectorXd q(nb), r(nb);
-  std::vector<double> f(static_cast<std::size_t>(dims)), gap(static_cast<std::size_t>(dims));
-  Eigen::Index band = 0;     // the normal matrix is zero beyond this many off-diagonals
-  Eigen::Index nearest = 0;  // basis nearest to the phase (largest psi)
-  for (std::size_t d = 0; d < gap.size(); ++d) gap[d] = tg.goal[d] - tg.y0[d];
-  // One least-squares row: phase s, weight wk, target forcing f (the loop fills f).
-  const auto add_row = [&](double s, double wk) {
-    // q_i = h_i (s - c_i)^2 is unimodal in i for this basis (centres and spacings shrink
-    // together), and its minimum moves to higher i as s decreases: walk to it from the previous
-    // sample's, then widen to the bases in reach. Only those q_i are computed.
-    const auto q_at = [&](Eigen::Index i) {
-      const double ds = s - dmp.centres[static_cast<std::size_t>(i)];
-      return dmp.widths[static_cast<std::size_t>(i)] * ds * ds;
-    };
-    double q_min = q_at(nearest);
-    while (nearest + 1 < nb) {
-      const double next = q_at(nearest + 1);
-      if (next > q_min) break;
-      q_min = next;
-      ++nearest;
-    }
-    q[nearest] = q_min;
-    Eigen::Index lo = nearest, hi = nearest;
-    while (lo > 0 && (q[lo - 1] = q_at(lo - 1)) - q_min <= kFitCutoff) --lo;
-    while (hi + 1 < nb && (q[hi + 1] = q_at(hi + 1)) - q_min <= kFitCutoff) ++hi;
-    band = std::max(band, hi - lo);
-    double sum = 0;
-    for (Eigen::Index i = lo; i <= hi; ++i) {
-      const double rel = q[i] - q_min;
-      r[i] = rel <= kFitCutoff ? std::exp(-rel) : 0.0;
-      sum += r[i];
-    }
-    const double scale = s / sum;  // r_i = s psi_i / sum psi
-    for (Eigen::Index i = lo; i <= hi; ++i) r[i] *= scale;
+// The normal equations of the weighted least-squares fit of the weights, one row (one phase)
+// at a time. Each row touches only the bases within the cutoff of its phase, so the normal
+// matrix is banded and is solved as such.
+class NormalEquations {
+ public:
+  NormalEquations(const DmpParams& dmp, int dims)
+      : dmp_(dmp),
+        nb_(dmp.n_basis),
+        normal_(Eigen::MatrixXd::Zero(nb_, nb_)),
+        rhs_(Eigen::MatrixXd::Zero(nb_, dims)),
+        q_(nb_),
+        r_(nb_) {}
+
+  // One least-squares row: phase s, weight wk, target forcing f (one value per dimension).
+  void add_row(double s, double wk, const std::vector<double>& f) {
+    const auto [lo, hi] = active_bases(s);
     // weighted least squares: sum_k wk (r.w - f_k)^2
     // Rank-one update of the band, lower triangle only (mirrored before the solve); plain loops,
     // as these blocks are too small for Eigen's dynamic-size products to pay off.
     for (Eigen::Index j = lo; j <= hi; ++j) {
-      const double rj = wk * r[j];
-      double* col = normal.col(j).data();
-      for (Eigen::Index i = j; i <= hi; ++i) col[i] += r[i] * rj;
-      double* row = rhs.row(j).data();
+      const double rj = wk * r_[j];
+      double* col = normal_.col(j).data();
+      for (Eigen::Index i = j; i <= hi; ++i) col[i] += r_[i] * rj;
+      double* row = rhs_.row(j).data();
       for (std::size_t d = 0; d < f.size(); ++d) row[d] += rj * f[d];
     }
-  };
+  }
+
+  // The weights, one column per dimension, with the ridge scaled to the mean diagonal.
+  // Consumes the equations.
+  Eigen::MatrixXd solve(double ridge) {
+    normal_.triangularView<Eigen::StrictlyUpper>() = normal_.transpose();
+    const double mean_diag = normal_.trace() / static_cast<double>(nb_);
+    const double lambda = ridge * (mean_diag > 0 ? mean_diag : 1.0);
+    normal_.diagonal().array() += lambda;
+    Eigen::MatrixXd weights = rhs_;  // solved in place
+    if (!solve_banded(normal_, band_, weights)) {
+      Eigen::LLT<Eigen::MatrixXd> llt(normal_);  // the band solve failed: fall back to dense
+      weights = llt.info() == Eigen::Success ? Eigen::MatrixXd(llt.solve(rhs_))
+                                             : Eigen::MatrixXd(normal_.ldlt().solve(rhs_));
+    }
+    return weights;
+  }
+
+ private:
+  // The bases lo..hi within the cutoff of phase s, with r_i = s psi_i / sum psi in r_.
+  std::pair<Eigen::Index, Eigen::Index> active_bases(double s) {
+    // q_i = h_i (s - c_i)^2 is unimodal in i for this basis (centres and spacings shrink
+    // together), and its minimum moves to higher i as s decreases: walk to it from the previous
+    // sample's, then widen to the bases in reach. Only those q_i are computed.
+    const auto q_at = [&](Eigen::Index i) {
+      const double ds = s - dmp_.centres[static_cast<std::size_t>(i)];
+      return dmp_.widths[static_cast<std::size_t>(i)] * ds * ds;
+    };
+    double q_min = q_at(nearest_);
+    while (nearest_ + 1 < nb_) {
+      const double next = q_at(nearest_ + 1);
+      if (next > q_min) break;
+      q_min = next;
+      ++nearest_;
+    }
+    q_[nearest_] = q_min;
+    Eigen::Index lo = nearest_, hi = nearest_;
+    while (lo > 0 && (q_[lo - 1] = q_at(lo - 1)) - q_min <= kFitCutoff) --lo;
+    while (hi + 1 < nb_ && (q_[hi + 1] = q_at(hi + 1)) - q_min <= kFitCutoff) ++hi;
+    band_ = std::max(band_, hi - lo);
+    double sum = 0;
+    for (Eigen::Index i = lo; i <= hi; ++i) {
+      const double rel = q_[i] - q_min;
+      r_[i] = rel <= kFitCutoff ? std::exp(-rel) : 0.0;
+      sum += r_[i];
+    }
+    const double scale = s / sum;  // r_i = s psi_i / sum psi
+    for (Eigen::Index i = lo; i <= hi; ++i) r_[i] *= scale;
+    return {lo, hi};
+  }
+
+  const DmpParams& dmp_;  // its centres and widths
+  Eigen::Index nb_;
+  Eigen::MatrixXd normal_;
+  // Row-major: the update for basis j touches one contiguous row of all dimensions.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rhs_;
+  Eigen::VectorXd q_, r_;
+  Eigen::Index band_ = 0;     // the normal matrix is zero beyond this many off-diagonals
+  Eigen::Index nearest_ = 0;  // basis nearest to the phase (largest psi)
+};
+
+// Weights column d -> dmp.weights[d * n_basis + i], the runtime's layout.
+void store_weights(const Eigen::MatrixXd& weights, int dims, DmpParams& dmp) {
+  const Eigen::Index nb = dmp.n_basis;
+  dmp.weights.resize(static_cast<std::size_t>(dims) * static_cast<std::size_t>(nb));
+  for (int d = 0; d < dims; ++d) {
+    for (Eigen::Index i = 0; i < nb; ++i) {
+      dmp.weights[static_cast<std::size_t>(d * nb + i)] = weights(i, d);
+    }
+  }
+}
+
+}  // namespace
+
+DmpParams fit_dmp(const FitTargets& tg, int n_basis, double alpha, const FitOptions& options) {
+  DmpParams dmp = unweighted_dmp(tg, n_basis, alpha, options);
+  const int dims = tg.dims();
+  NormalEquations equations(dmp, dims);
+  std::vector<double> f(static_cast<std::size_t>(dims)), gap(static_cast<std::size_t>(dims));
+  for (std::size_t d = 0; d < gap.size(); ++d) gap[d] = tg.goal[d] - tg.y0[d];
+  // One row per sample, target forcing a + (g - y0) s; the settle rows fill f themselves.
+  const auto add_row = [&](double s, double wk) { equations.add_row(s, wk, f); };
   for (std::size_t k = 0; k < tg.samples; ++k) {
     const double s = std::exp(-alpha * tg.u[k]);
     for (std::size_t d = 0; d < f.size(); ++d) {
@@ -346,22 +405,7 @@ DmpParams fit_dmp(const FitTargets& tg, int n_basis, double alpha, const FitOpti
     add_row(s, tg.weight[k]);
   }
   add_settle_rows(tg, n_basis, alpha, options, gap, f, add_row);
-  normal.triangularView<Eigen::StrictlyUpper>() = normal.transpose();
-  const double mean_diag = normal.trace() / static_cast<double>(nb);
-  const double lambda = options.ridge * (mean_diag > 0 ? mean_diag : 1.0);
-  normal.diagonal().array() += lambda;
-  Eigen::MatrixXd weights = rhs;  // solved in place
-  if (!solve_banded(normal, band, weights)) {
-    Eigen::LLT<Eigen::MatrixXd> llt(normal);  // the band solve failed: fall back to dense
-    weights = llt.info() == Eigen::Success ? Eigen::MatrixXd(llt.solve(rhs))
-                                           : Eigen::MatrixXd(normal.ldlt().solve(rhs));
-  }
-  dmp.weights.resize(static_cast<std::size_t>(dims) * static_cast<std::size_t>(nb));
-  for (int d = 0; d < dims; ++d) {
-    for (Eigen::Index i = 0; i < nb; ++i) {
-      dmp.weights[static_cast<std::size_t>(d * nb + i)] = weights(i, d);
-    }
-  }
+  store_weights(equations.solve(options.ridge), dims, dmp);
   return dmp;
 }
 
