@@ -114,6 +114,111 @@ std::pair<Eigen::MatrixXd, Eigen::MatrixXd> local_derivatives(const std::vector<
   return {std::move(p.first), std::move(p.second)};
 }
 
+namespace {
+
+// The positions and the log error to the segment's final orientation, y, with their
+// derivatives from local polynomials over the padded window.
+struct FitDerivatives {
+  LocalPolynomial poly;      // over the padded window
+  detail::Quat q_goal;       // the orientation goal
+  Eigen::MatrixXd y;         // over the padded window, the error measured from q_goal
+  Eigen::RowVectorXd y_end;  // the polynomial's value at the segment's last sample
+};
+
+FitDerivatives fit_derivatives(const PoseSeries& padded, const PoseSeries& seg, Eigen::Index offset,
+                               int dims, int half_window) {
+  const Eigen::Index pd = seg.pos_dims;
+  const auto rows = static_cast<Eigen::Index>(seg.size());
+  // The goal is the local polynomial's value at the last sample rather than the raw sample, so
+  // that tracking noise on that one sample does not become a jump at the end of the motion; for
+  // the orientation that takes a second pass, as e is measured from the goal.
+  const auto prow = static_cast<Eigen::Index>(padded.size());
+  const Eigen::Index last_row = offset + rows - 1;
+  const auto error_to = [&](const detail::Quat& goal) {
+    Eigen::MatrixXd y(prow, dims);
+    y.leftCols(pd) = padded.position;
+    for (Eigen::Index k = 0; k < prow && seg.has_orientation; ++k) {
+      y.block<1, 3>(k, pd) =
+          detail::log_error(goal, padded.quaternion.row(k).transpose()).transpose();
+    }
+    return y;
+  };
+  FitDerivatives out;
+  out.q_goal = detail::Quat(1, 0, 0, 0);
+  if (seg.has_orientation) out.q_goal = seg.quaternion.row(rows - 1).transpose();
+  out.poly = local_polynomial(padded.t, error_to(out.q_goal), half_window);
+  if (seg.has_orientation) {
+    const Eigen::Vector3d e_end = out.poly.value.block<1, 3>(last_row, pd).transpose();
+    // q = exp(-e/2) q_goal
+    out.q_goal = detail::qmul(detail::exp_half(-e_end), out.q_goal).normalized();
+    out.poly = local_polynomial(padded.t, error_to(out.q_goal), half_window);
+  }
+  out.y = error_to(out.q_goal);
+  out.y_end = out.poly.value.row(last_row);
+  return out;
+}
+
+// g (the smoothed end position, 0 for the orientation error), y0, and the goal as the DMP
+// stores it (position, then the goal quaternion).
+void set_goal(const Eigen::RowVectorXd& y_end, const detail::Quat& q_goal, FitTargets& tg) {
+  const int dims = tg.dims();
+  const Eigen::Index pd = tg.pos_dims;
+  tg.goal.assign(static_cast<std::size_t>(dims), 0.0);
+  tg.y0.resize(static_cast<std::size_t>(dims));
+  for (int d = 0; d < dims; ++d) {
+    if (d < pd) tg.goal[static_cast<std::size_t>(d)] = y_end[d];
+    tg.y0[static_cast<std::size_t>(d)] = tg.y(0, d);
+  }
+  tg.goal_out.assign(tg.goal.begin(), tg.goal.begin() + pd);
+  if (tg.has_orientation) tg.goal_out.insert(tg.goal_out.end(), q_goal.data(), q_goal.data() + 4);
+}
+
+// The target forcing term's a, and each sample's weight: the inverse of its noise gain,
+// relative to the quietest sample.
+void set_forcing(const LocalPolynomial& poly, Eigen::Index offset, double k, FitTargets& tg) {
+  const int dims = tg.dims();
+  const std::size_t n = tg.samples;
+  // a = (tau^2 ydd + D tau yd) / K - (g - y); the target forcing term is a + (g - y0) s.
+  const double damping = 2.0 * std::sqrt(k);
+  tg.a = (tg.tau * tg.tau * tg.ydd + damping * tg.tau * tg.yd) / k;
+  for (int d = 0; d < dims; ++d) {
+    tg.a.col(d).array() -= tg.goal[static_cast<std::size_t>(d)] - tg.y.col(d).array();
+  }
+  // Noise gain of f_target = (tau^2/K) ydd + (D tau/K) yd + y + const at each sample.
+  const double ca = tg.tau * tg.tau / k, cb = damping * tg.tau / k;
+  tg.weight.resize(n);
+  double quietest = std::numeric_limits<double>::infinity();
+  for (std::size_t s = 0; s < n; ++s) {
+    const auto m = poly.stencil.row(offset + static_cast<Eigen::Index>(s));
+    const double g2 =
+        ca * ca * m[1] + cb * cb * m[0] + 1 + 2 * ca * cb * m[2] + 2 * ca * m[4] + 2 * cb * m[3];
+    tg.weight[s] = std::max(g2, 1e-300);
+    quietest = std::min(quietest, tg.weight[s]);
+  }
+  for (double& w : tg.weight) w = quietest / w;
+}
+
+// The state the DMP starts from: the first sample's pose and the estimated velocities.
+void set_start(const PoseSeries& seg, FitTargets& tg) {
+  const Eigen::Index pd = seg.pos_dims;
+  tg.start.position.resize(static_cast<std::size_t>(pd));
+  tg.start.velocity.resize(static_cast<std::size_t>(pd));
+  for (Eigen::Index d = 0; d < pd; ++d) {
+    tg.start.position[static_cast<std::size_t>(d)] = seg.position(0, d);
+    tg.start.velocity[static_cast<std::size_t>(d)] = tg.yd(0, d);
+  }
+  if (seg.has_orientation) {
+    for (int i = 0; i < 4; ++i)
+      tg.start.quaternion[static_cast<std::size_t>(i)] = seg.quaternion(0, i);
+    const Eigen::Vector3d e0 = tg.y.block<1, 3>(0, pd).transpose();
+    const Eigen::Vector3d ed0 = tg.yd.block<1, 3>(0, pd).transpose();
+    const Eigen::Vector3d w0 = -right_jacobian(e0) * ed0;
+    for (int i = 0; i < 3; ++i) tg.start.angular_velocity[static_cast<std::size_t>(i)] = w0[i];
+  }
+}
+
+}  // namespace
+
 FitTargets prepare_fit(const PoseSeries& series, const FitOptions& options, std::size_t first,
                        std::size_t last) {
   if (last == kWholeSeries) last = series.size() - 1;
@@ -138,85 +243,18 @@ FitTargets prepare_fit(const PoseSeries& series, const FitOptions& options, std:
   tg.tau = seg.t.back() - seg.t.front();
   tg.dt = tg.tau / static_cast<double>(n - 1);
   tg.k = options.k;
-  const int dims = tg.dims();
   const auto rows = static_cast<Eigen::Index>(n);
-  const Eigen::Index pd = seg.pos_dims;
 
-  // y over the padded window: positions, and the log error to the segment's final orientation.
-  // The goal is the local polynomial's value at the last sample rather than the raw sample, so
-  // that tracking noise on that one sample does not become a jump at the end of the motion; for
-  // the orientation that takes a second pass, as e is measured from the goal.
-  const auto prow = static_cast<Eigen::Index>(padded.size());
-  const Eigen::Index last_row = offset + rows - 1;
-  const auto error_to = [&](const detail::Quat& goal) {
-    Eigen::MatrixXd y(prow, dims);
-    y.leftCols(pd) = padded.position;
-    for (Eigen::Index k = 0; k < prow && seg.has_orientation; ++k) {
-      y.block<1, 3>(k, pd) =
-          detail::log_error(goal, padded.quaternion.row(k).transpose()).transpose();
-    }
-    return y;
-  };
-  detail::Quat q_goal(1, 0, 0, 0);
-  if (seg.has_orientation) q_goal = seg.quaternion.row(rows - 1).transpose();
-  LocalPolynomial poly =
-      local_polynomial(padded.t, error_to(q_goal), options.derivative_half_window);
-  if (seg.has_orientation) {
-    const Eigen::Vector3d e_end = poly.value.block<1, 3>(last_row, pd).transpose();
-    q_goal = detail::qmul(detail::exp_half(-e_end), q_goal).normalized();  // q = exp(-e/2) q_goal
-    poly = local_polynomial(padded.t, error_to(q_goal), options.derivative_half_window);
-  }
-  tg.y = error_to(q_goal).middleRows(offset, rows);
-  tg.yd = poly.first.middleRows(offset, rows);
-  tg.ydd = poly.second.middleRows(offset, rows);
-  const Eigen::RowVectorXd smoothed_end = poly.value.row(last_row);
-
-  tg.goal.assign(static_cast<std::size_t>(dims), 0.0);
-  tg.y0.resize(static_cast<std::size_t>(dims));
-  for (int d = 0; d < dims; ++d) {
-    if (d < pd) tg.goal[static_cast<std::size_t>(d)] = smoothed_end[d];
-    tg.y0[static_cast<std::size_t>(d)] = tg.y(0, d);
-  }
-  tg.goal_out.assign(tg.goal.begin(), tg.goal.begin() + pd);
-  if (seg.has_orientation) tg.goal_out.insert(tg.goal_out.end(), q_goal.data(), q_goal.data() + 4);
-
-  // a = (tau^2 ydd + D tau yd) / K - (g - y); the target forcing term is a + (g - y0) s.
-  const double damping = 2.0 * std::sqrt(options.k);
-  tg.a = (tg.tau * tg.tau * tg.ydd + damping * tg.tau * tg.yd) / options.k;
-  for (int d = 0; d < dims; ++d) {
-    tg.a.col(d).array() -= tg.goal[static_cast<std::size_t>(d)] - tg.y.col(d).array();
-  }
-  // Noise gain of f_target = (tau^2/K) ydd + (D tau/K) yd + y + const at each sample.
-  {
-    const double ca = tg.tau * tg.tau / options.k, cb = damping * tg.tau / options.k;
-    tg.weight.resize(n);
-    double quietest = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < n; ++k) {
-      const auto m = poly.stencil.row(offset + static_cast<Eigen::Index>(k));
-      const double g2 =
-          ca * ca * m[1] + cb * cb * m[0] + 1 + 2 * ca * cb * m[2] + 2 * ca * m[4] + 2 * cb * m[3];
-      tg.weight[k] = std::max(g2, 1e-300);
-      quietest = std::min(quietest, tg.weight[k]);
-    }
-    for (double& w : tg.weight) w = quietest / w;
-  }
+  const FitDerivatives fd =
+      fit_derivatives(padded, seg, offset, tg.dims(), options.derivative_half_window);
+  tg.y = fd.y.middleRows(offset, rows);
+  tg.yd = fd.poly.first.middleRows(offset, rows);
+  tg.ydd = fd.poly.second.middleRows(offset, rows);
+  set_goal(fd.y_end, fd.q_goal, tg);
+  set_forcing(fd.poly, offset, options.k, tg);
   tg.u.resize(n);
   for (std::size_t k = 0; k < n; ++k) tg.u[k] = (seg.t[k] - seg.t.front()) / tg.tau;
-
-  tg.start.position.resize(static_cast<std::size_t>(pd));
-  tg.start.velocity.resize(static_cast<std::size_t>(pd));
-  for (Eigen::Index d = 0; d < pd; ++d) {
-    tg.start.position[static_cast<std::size_t>(d)] = seg.position(0, d);
-    tg.start.velocity[static_cast<std::size_t>(d)] = tg.yd(0, d);
-  }
-  if (seg.has_orientation) {
-    for (int i = 0; i < 4; ++i)
-      tg.start.quaternion[static_cast<std::size_t>(i)] = seg.quaternion(0, i);
-    const Eigen::Vector3d e0 = tg.y.block<1, 3>(0, pd).transpose();
-    const Eigen::Vector3d ed0 = tg.yd.block<1, 3>(0, pd).transpose();
-    const Eigen::Vector3d w0 = -right_jacobian(e0) * ed0;
-    for (int i = 0; i < 3; ++i) tg.start.angular_velocity[static_cast<std::size_t>(i)] = w0[i];
-  }
+  set_start(seg, tg);
   return tg;
 }
 
