@@ -182,12 +182,12 @@ std::vector<Conflict> find_conflicts(const Dataset& d) {
   return out;
 }
 
-Dataset read_dataset_csv(std::istream& in, const CsvOptions& options, const std::string& source) {
-  if (options.label.empty()) {
-    throw DatasetError(source + ": no label column given");
-  }
+namespace {
+
+// The first non-blank line, split into column names; `line_no` counts the lines read.
+std::vector<std::string> read_header(std::istream& in, const std::string& source,
+                                     std::size_t& line_no) {
   std::string line;
-  std::size_t line_no = 0;
   std::vector<std::string> header;
   while (header.empty() && std::getline(in, line)) {
     ++line_no;
@@ -198,19 +198,28 @@ Dataset read_dataset_csv(std::istream& in, const CsvOptions& options, const std:
   if (header.empty()) {
     throw DatasetError(source + ": no header row (the file is empty)");
   }
+  return header;
+}
 
-  auto column = [&](const std::string& name, const char* role) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end()) {
-      throw DatasetError(source + ": " + role + " column '" + name +
-                         "' not in the header (columns: " + describe_columns(header) + ")");
-    }
-    return static_cast<std::size_t>(it - header.begin());
-  };
-  const std::size_t label_col = column(options.label, "label");
-  auto bad_feature = [&](const std::string& f, const char* what) {
-    throw DatasetError(source + ": feature '" + f + "' " + what);
-  };
+std::size_t find_column(const std::vector<std::string>& header, const std::string& name,
+                        const char* role, const std::string& source) {
+  const auto it = std::find(header.begin(), header.end(), name);
+  if (it == header.end()) {
+    throw DatasetError(source + ": " + role + " column '" + name +
+                       "' not in the header (columns: " + describe_columns(header) + ")");
+  }
+  return static_cast<std::size_t>(it - header.begin());
+}
+
+DatasetError feature_error(const std::string& source, const std::string& f, const char* what) {
+  return DatasetError(source + ": feature '" + f + "' " + what);
+}
+
+// The columns the features are read from: every column but the label, or those named in
+// options.features, in that order.
+std::vector<std::size_t> feature_columns(const std::vector<std::string>& header,
+                                         std::size_t label_col, const CsvOptions& options,
+                                         const std::string& source) {
   std::vector<std::size_t> cols;
   if (options.features.empty()) {
     for (std::size_t c = 0; c < header.size(); ++c) {
@@ -218,22 +227,32 @@ Dataset read_dataset_csv(std::istream& in, const CsvOptions& options, const std:
         cols.push_back(c);
       }
     }
-  } else {
-    for (const auto& f : options.features) {
-      const std::size_t c = column(f, "feature");
-      if (c == label_col) {
-        bad_feature(f, "is the label column");
-      }
-      if (std::find(cols.begin(), cols.end(), c) != cols.end()) {
-        bad_feature(f, "is given twice");
-      }
-      cols.push_back(c);
-    }
+    return cols;
   }
+  for (const auto& f : options.features) {
+    const std::size_t c = find_column(header, f, "feature", source);
+    if (c == label_col) {
+      throw feature_error(source, f, "is the label column");
+    }
+    if (std::find(cols.begin(), cols.end(), c) != cols.end()) {
+      throw feature_error(source, f, "is given twice");
+    }
+    cols.push_back(c);
+  }
+  return cols;
+}
 
-  // Read every record as text first: whether a column is numeric depends on all its values.
-  std::vector<std::vector<std::string>> records;
+// The records after the header, as text: one value per feature column, and the label.
+struct TextRecords {
+  std::vector<std::vector<std::string>> values;
   std::vector<std::string> labels;
+};
+
+TextRecords read_records(std::istream& in, const std::vector<std::string>& header,
+                         std::size_t label_col, const std::vector<std::size_t>& cols,
+                         const std::string& source, std::size_t line_no) {
+  TextRecords out;
+  std::string line;
   while (std::getline(in, line)) {
     ++line_no;
     if (trim(line).empty()) {
@@ -255,46 +274,68 @@ Dataset read_dataset_csv(std::istream& in, const CsvOptions& options, const std:
       }
       values.push_back(fields[c]);
     }
-    records.push_back(std::move(values));
-    labels.push_back(fields[label_col]);
+    out.values.push_back(std::move(values));
+    out.labels.push_back(fields[label_col]);
   }
-  if (records.empty()) {
+  if (out.values.empty()) {
     throw DatasetError(source + ": dataset is empty: no rows after the header");
   }
+  return out;
+}
+
+// Column k of the records into d: one feature `name` if every value is a number, else one
+// binary feature "name=value" per distinct value (one-hot), in sorted order.
+void add_column(const std::vector<std::vector<std::string>>& records, std::size_t k,
+                const std::string& name, Dataset& d) {
+  std::vector<double> numbers;
+  bool numeric = true;
+  for (const auto& r : records) {
+    const auto v = parse_number(r[k]);
+    if (!v) {
+      numeric = false;
+      break;
+    }
+    numbers.push_back(*v);
+  }
+  if (numeric) {
+    d.features.push_back(name);
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      d.rows[i].push_back(numbers[i]);
+    }
+    return;
+  }
+  std::set<std::string> values;
+  for (const auto& r : records) {
+    values.insert(r[k]);
+  }
+  for (const auto& v : values) {
+    d.features.push_back(name);
+    d.features.back().append("=").append(v);
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      d.rows[i].push_back(records[i][k] == v ? 1.0 : 0.0);
+    }
+  }
+}
+
+}  // namespace
+
+Dataset read_dataset_csv(std::istream& in, const CsvOptions& options, const std::string& source) {
+  if (options.label.empty()) {
+    throw DatasetError(source + ": no label column given");
+  }
+  std::size_t line_no = 0;
+  const std::vector<std::string> header = read_header(in, source, line_no);
+  const std::size_t label_col = find_column(header, options.label, "label", source);
+  const std::vector<std::size_t> cols = feature_columns(header, label_col, options, source);
+  // Read every record as text first: whether a column is numeric depends on all its values.
+  TextRecords records = read_records(in, header, label_col, cols, source, line_no);
 
   Dataset d;
   d.goal_label = options.goal_label;
-  d.labels = std::move(labels);
-  d.rows.assign(records.size(), {});
+  d.labels = std::move(records.labels);
+  d.rows.assign(records.values.size(), {});
   for (std::size_t k = 0; k < cols.size(); ++k) {
-    std::vector<double> numbers;
-    bool numeric = true;
-    for (const auto& r : records) {
-      const auto v = parse_number(r[k]);
-      if (!v) {
-        numeric = false;
-        break;
-      }
-      numbers.push_back(*v);
-    }
-    if (numeric) {
-      d.features.push_back(header[cols[k]]);
-      for (std::size_t i = 0; i < records.size(); ++i) {
-        d.rows[i].push_back(numbers[i]);
-      }
-      continue;
-    }
-    // Categorical: one-hot, one binary feature per distinct value.
-    std::set<std::string> values;
-    for (const auto& r : records) {
-      values.insert(r[k]);
-    }
-    for (const auto& v : values) {
-      d.features.push_back(header[cols[k]] + "=" + v);
-      for (std::size_t i = 0; i < records.size(); ++i) {
-        d.rows[i].push_back(records[i][k] == v ? 1.0 : 0.0);
-      }
-    }
+    add_column(records.values, k, header[cols[k]], d);
   }
   try {
     validate(d);
