@@ -469,13 +469,14 @@ Verification verify_bt(const BtNode& tree, const DecisionTree& dt, const Dataset
   });
 }
 
-BuiltBt build_bt(const DecisionTree& dt, const Dataset& d, const BtBuildOptions& options) {
-  BuiltBt out;
-  out.space = CubeSpace::of_tree(dt, d);
-  const CubeSpace& space = out.space;
-  out.equations = tree_to_sop(dt);
-  const std::size_t k = dt.classes.size();
+namespace {
 
+// Each class's equation minimised on its own, with the other classes' regions as its off-set,
+// into out.minimized and out.stats. Returns each class's region (the cubes of its tree paths).
+std::vector<std::vector<Cube>> minimize_classes(const DecisionTree& dt,
+                                                const BtBuildOptions& options, BuiltBt& out) {
+  const CubeSpace& space = out.space;
+  const std::size_t k = dt.classes.size();
   std::vector<std::vector<Cube>> on(k);
   for (std::size_t c = 0; c < k; ++c) {
     on[c] = cubes_of(space, out.equations[c].terms);
@@ -494,26 +495,34 @@ BuiltBt build_bt(const DecisionTree& dt, const Dataset& d, const BtBuildOptions&
       out.minimized[c].terms.push_back(space.term(cube));
     }
   }
-  verify_equations(out.minimized, dt, d, space, options);
+  return on;
+}
 
-  // Latest row of each class: later in a demonstration = nearer its goal = higher priority.
-  std::vector<std::size_t> last_row(k, 0);
+// Latest row of each class: later in a demonstration = nearer its goal = higher priority.
+std::vector<std::size_t> last_rows(const DecisionTree& dt, const Dataset& d) {
+  std::vector<std::size_t> last_row(dt.classes.size(), 0);
   for (std::size_t i = 0; i < d.size(); ++i) {
     const auto it = std::lower_bound(dt.classes.begin(), dt.classes.end(), d.labels[i]);
     if (it != dt.classes.end() && *it == d.labels[i]) {
       last_row[static_cast<std::size_t>(it - dt.classes.begin())] = i;
     }
   }
+  return last_row;
+}
 
-  std::vector<BtNode> kids;
-  std::vector<Cube> dc;
+// The goal's branch comes first: appended to `kids` and out.branches, its region to `dc` (a
+// don't-care for every action branch after it). Returns the action classes the tree predicts
+// anywhere, in class order.
+std::vector<std::size_t> add_goal_branch(const DecisionTree& dt, const Dataset& d,
+                                         const std::vector<std::vector<Cube>>& on, BuiltBt& out,
+                                         std::vector<BtNode>& kids, std::vector<Cube>& dc) {
   std::vector<std::size_t> pending;
-  for (std::size_t c = 0; c < k; ++c) {
+  for (std::size_t c = 0; c < on.size(); ++c) {
     if (on[c].empty()) {
       continue;
     }
     if (dt.classes[c] == d.goal_label) {
-      std::vector<BtNode> goal = condition_nodes(space, out.minimized[c].terms);
+      std::vector<BtNode> goal = condition_nodes(out.space, out.minimized[c].terms);
       if (goal.empty()) {
         throw std::runtime_error("the decision tree predicts the goal label '" + d.goal_label +
                                  "' in every state: there is no action to take");
@@ -525,21 +534,46 @@ BuiltBt build_bt(const DecisionTree& dt, const Dataset& d, const BtBuildOptions&
       pending.push_back(c);
     }
   }
+  return pending;
+}
+
+// The order of the n action branches: the smallest tree over all orders for a few classes,
+// greedy for more, and beyond greedy_order_max_classes the preferred order as it is.
+std::vector<std::size_t> branch_order(BranchCosts& costs, std::size_t n,
+                                      const BtBuildOptions& options) {
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    order[i] = i;  // the preferred order, kept beyond greedy_order_max_classes
+  }
+  if (n <= options.exact_order_max_classes) {
+    order = order_exact(costs, n);
+  } else if (n <= options.greedy_order_max_classes) {
+    order = order_greedy(costs, n);
+  }
+  return order;
+}
+
+}  // namespace
+
+BuiltBt build_bt(const DecisionTree& dt, const Dataset& d, const BtBuildOptions& options) {
+  BuiltBt out;
+  out.space = CubeSpace::of_tree(dt, d);
+  const CubeSpace& space = out.space;
+  out.equations = tree_to_sop(dt);
+  const std::vector<std::vector<Cube>> on = minimize_classes(dt, options, out);
+  verify_equations(out.minimized, dt, d, space, options);
+  const std::vector<std::size_t> last_row = last_rows(dt, d);
+
+  std::vector<BtNode> kids;
+  std::vector<Cube> dc;
+  std::vector<std::size_t> pending = add_goal_branch(dt, d, on, out, kids, dc);
   const std::size_t first_action = kids.size();
 
   // Preferred order for ties: later in the demonstrations first, then class order.
   std::stable_sort(pending.begin(), pending.end(),
                    [&](std::size_t a, std::size_t b) { return last_row[a] > last_row[b]; });
   BranchCosts costs(space, on, dc, pending, dt.classes, options.minimize);
-  std::vector<std::size_t> order(pending.size());
-  for (std::size_t i = 0; i < order.size(); ++i) {
-    order[i] = i;  // the preferred order, kept beyond greedy_order_max_classes
-  }
-  if (pending.size() <= options.exact_order_max_classes) {
-    order = order_exact(costs, pending.size());
-  } else if (pending.size() <= options.greedy_order_max_classes) {
-    order = order_greedy(costs, pending.size());
-  }
+  const std::vector<std::size_t> order = branch_order(costs, pending.size(), options);
   std::vector<bool> placed(pending.size(), false);
   for (std::size_t i : order) {
     const Candidate& b = costs.get(i, placed);
