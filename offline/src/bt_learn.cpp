@@ -30,39 +30,54 @@ void fill_equations(const BuiltBt& built, BtLearnReport& r) {
   }
 }
 
-}  // namespace
-
-BtLearnResult learn_bt(const Dataset& d, const BtLearnOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  validate(d);
-  BtLearnResult result;
-  BtLearnReport& r = result.report;
+void describe_dataset(const Dataset& d, BtLearnReport& r) {
   r.rows = d.size();
   r.features = d.features;
   r.classes = class_labels(d);
   r.goal_label = d.goal_label;
   r.conflicts = find_conflicts(d);
+}
 
-  const DecisionTree full = fit_cart(d, options.cart);
-  r.tree_nodes = full.nodes.size();
-  r.tree_leaves = full.leaf_count();
-  r.tree_depth = full.depth();
-  std::vector<std::string> reference;  // the unpruned tree's class on every row
+// The unpruned tree's class on every row: what each pruned level must agree with.
+std::vector<std::string> reference_labels(const DecisionTree& full, const Dataset& d) {
+  std::vector<std::string> reference;
   reference.reserve(d.size());
   for (const auto& row : d.rows) {
     reference.push_back(full.predict(row.data()));
   }
+  return reference;
+}
 
+std::vector<PruningLevel> pruning_levels(const DecisionTree& full, const BtLearnOptions& options) {
   std::vector<PruningLevel> path;
   if (options.prune) {
     path = cost_complexity_path(full);
   } else {
     path.push_back({0.0, 0.0, full});
   }
+  return path;
+}
 
+std::size_t agreeing_rows(const BtNode& tree, const Dataset& d,
+                          const std::vector<std::string>& reference) {
+  const BtEvaluator eval(tree, d.features);
+  std::size_t same = 0;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    same += eval.label(d.rows[i].data(), d.goal_label) == reference[i] ? 1 : 0;
+  }
+  return same;
+}
+
+// A BT for every level of the path, each reported; the most pruned level whose BT agrees with
+// the unpruned tree on every row is selected (its decision tree into result, its level into the
+// report) and its BT returned, or none if no level agrees.
+std::optional<BuiltBt> select_level(const std::vector<PruningLevel>& path, const Dataset& d,
+                                    const std::vector<std::string>& reference,
+                                    const BtLearnOptions& options, BtLearnResult& result) {
+  BtLearnReport& r = result.report;
   // Every level is built with the greedy branch order: a level's BT equals its decision tree
   // (checked), so its agreement does not depend on the order. The selected level is rebuilt with
-  // the configured (exact) order search below.
+  // the configured (exact) order search in learn_bt.
   BtBuildOptions quick = options.build;
   quick.exact_order_max_classes = 0;
   std::optional<BuiltBt> chosen;
@@ -82,11 +97,7 @@ BtLearnResult learn_bt(const Dataset& d, const BtLearnOptions& options) {
     }
     if (built) {
       level.bt_nodes = count_nodes(built->tree);
-      const BtEvaluator eval(built->tree, d.features);
-      std::size_t same = 0;
-      for (std::size_t i = 0; i < d.size(); ++i) {
-        same += eval.label(d.rows[i].data(), d.goal_label) == reference[i] ? 1 : 0;
-      }
+      const std::size_t same = agreeing_rows(built->tree, d, reference);
       level.agreement = static_cast<double>(same) / static_cast<double>(d.size());
       if (same == d.size()) {
         r.selected_level = k;
@@ -96,6 +107,25 @@ BtLearnResult learn_bt(const Dataset& d, const BtLearnOptions& options) {
     }
     r.levels.push_back(level);
   }
+  return chosen;
+}
+
+}  // namespace
+
+BtLearnResult learn_bt(const Dataset& d, const BtLearnOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  validate(d);
+  BtLearnResult result;
+  BtLearnReport& r = result.report;
+  describe_dataset(d, r);
+
+  const DecisionTree full = fit_cart(d, options.cart);
+  r.tree_nodes = full.nodes.size();
+  r.tree_leaves = full.leaf_count();
+  r.tree_depth = full.depth();
+  const std::vector<std::string> reference = reference_labels(full, d);
+  const std::vector<PruningLevel> path = pruning_levels(full, options);
+  std::optional<BuiltBt> chosen = select_level(path, d, reference, options, result);
   if (!chosen) {
     throw std::logic_error("learn_bt: the unpruned level does not agree with itself");
   }
