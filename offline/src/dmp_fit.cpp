@@ -114,6 +114,111 @@ std::pair<Eigen::MatrixXd, Eigen::MatrixXd> local_derivatives(const std::vector<
   return {std::move(p.first), std::move(p.second)};
 }
 
+namespace {
+
+// The positions and the log error to the segment's final orientation, y, with their
+// derivatives from local polynomials over the padded window.
+struct FitDerivatives {
+  LocalPolynomial poly;      // over the padded window
+  detail::Quat q_goal;       // the orientation goal
+  Eigen::MatrixXd y;         // over the padded window, the error measured from q_goal
+  Eigen::RowVectorXd y_end;  // the polynomial's value at the segment's last sample
+};
+
+FitDerivatives fit_derivatives(const PoseSeries& padded, const PoseSeries& seg, Eigen::Index offset,
+                               int dims, int half_window) {
+  const Eigen::Index pd = seg.pos_dims;
+  const auto rows = static_cast<Eigen::Index>(seg.size());
+  // The goal is the local polynomial's value at the last sample rather than the raw sample, so
+  // that tracking noise on that one sample does not become a jump at the end of the motion; for
+  // the orientation that takes a second pass, as e is measured from the goal.
+  const auto prow = static_cast<Eigen::Index>(padded.size());
+  const Eigen::Index last_row = offset + rows - 1;
+  const auto error_to = [&](const detail::Quat& goal) {
+    Eigen::MatrixXd y(prow, dims);
+    y.leftCols(pd) = padded.position;
+    for (Eigen::Index k = 0; k < prow && seg.has_orientation; ++k) {
+      y.block<1, 3>(k, pd) =
+          detail::log_error(goal, padded.quaternion.row(k).transpose()).transpose();
+    }
+    return y;
+  };
+  FitDerivatives out;
+  out.q_goal = detail::Quat(1, 0, 0, 0);
+  if (seg.has_orientation) out.q_goal = seg.quaternion.row(rows - 1).transpose();
+  out.poly = local_polynomial(padded.t, error_to(out.q_goal), half_window);
+  if (seg.has_orientation) {
+    const Eigen::Vector3d e_end = out.poly.value.block<1, 3>(last_row, pd).transpose();
+    // q = exp(-e/2) q_goal
+    out.q_goal = detail::qmul(detail::exp_half(-e_end), out.q_goal).normalized();
+    out.poly = local_polynomial(padded.t, error_to(out.q_goal), half_window);
+  }
+  out.y = error_to(out.q_goal);
+  out.y_end = out.poly.value.row(last_row);
+  return out;
+}
+
+// g (the smoothed end position, 0 for the orientation error), y0, and the goal as the DMP
+// stores it (position, then the goal quaternion).
+void set_goal(const Eigen::RowVectorXd& y_end, const detail::Quat& q_goal, FitTargets& tg) {
+  const int dims = tg.dims();
+  const Eigen::Index pd = tg.pos_dims;
+  tg.goal.assign(static_cast<std::size_t>(dims), 0.0);
+  tg.y0.resize(static_cast<std::size_t>(dims));
+  for (int d = 0; d < dims; ++d) {
+    if (d < pd) tg.goal[static_cast<std::size_t>(d)] = y_end[d];
+    tg.y0[static_cast<std::size_t>(d)] = tg.y(0, d);
+  }
+  tg.goal_out.assign(tg.goal.begin(), tg.goal.begin() + pd);
+  if (tg.has_orientation) tg.goal_out.insert(tg.goal_out.end(), q_goal.data(), q_goal.data() + 4);
+}
+
+// The target forcing term's a, and each sample's weight: the inverse of its noise gain,
+// relative to the quietest sample.
+void set_forcing(const LocalPolynomial& poly, Eigen::Index offset, double k, FitTargets& tg) {
+  const int dims = tg.dims();
+  const std::size_t n = tg.samples;
+  // a = (tau^2 ydd + D tau yd) / K - (g - y); the target forcing term is a + (g - y0) s.
+  const double damping = 2.0 * std::sqrt(k);
+  tg.a = (tg.tau * tg.tau * tg.ydd + damping * tg.tau * tg.yd) / k;
+  for (int d = 0; d < dims; ++d) {
+    tg.a.col(d).array() -= tg.goal[static_cast<std::size_t>(d)] - tg.y.col(d).array();
+  }
+  // Noise gain of f_target = (tau^2/K) ydd + (D tau/K) yd + y + const at each sample.
+  const double ca = tg.tau * tg.tau / k, cb = damping * tg.tau / k;
+  tg.weight.resize(n);
+  double quietest = std::numeric_limits<double>::infinity();
+  for (std::size_t s = 0; s < n; ++s) {
+    const auto m = poly.stencil.row(offset + static_cast<Eigen::Index>(s));
+    const double g2 =
+        ca * ca * m[1] + cb * cb * m[0] + 1 + 2 * ca * cb * m[2] + 2 * ca * m[4] + 2 * cb * m[3];
+    tg.weight[s] = std::max(g2, 1e-300);
+    quietest = std::min(quietest, tg.weight[s]);
+  }
+  for (double& w : tg.weight) w = quietest / w;
+}
+
+// The state the DMP starts from: the first sample's pose and the estimated velocities.
+void set_start(const PoseSeries& seg, FitTargets& tg) {
+  const Eigen::Index pd = seg.pos_dims;
+  tg.start.position.resize(static_cast<std::size_t>(pd));
+  tg.start.velocity.resize(static_cast<std::size_t>(pd));
+  for (Eigen::Index d = 0; d < pd; ++d) {
+    tg.start.position[static_cast<std::size_t>(d)] = seg.position(0, d);
+    tg.start.velocity[static_cast<std::size_t>(d)] = tg.yd(0, d);
+  }
+  if (seg.has_orientation) {
+    for (int i = 0; i < 4; ++i)
+      tg.start.quaternion[static_cast<std::size_t>(i)] = seg.quaternion(0, i);
+    const Eigen::Vector3d e0 = tg.y.block<1, 3>(0, pd).transpose();
+    const Eigen::Vector3d ed0 = tg.yd.block<1, 3>(0, pd).transpose();
+    const Eigen::Vector3d w0 = -right_jacobian(e0) * ed0;
+    for (int i = 0; i < 3; ++i) tg.start.angular_velocity[static_cast<std::size_t>(i)] = w0[i];
+  }
+}
+
+}  // namespace
+
 FitTargets prepare_fit(const PoseSeries& series, const FitOptions& options, std::size_t first,
                        std::size_t last) {
   if (last == kWholeSeries) last = series.size() - 1;
@@ -138,85 +243,18 @@ FitTargets prepare_fit(const PoseSeries& series, const FitOptions& options, std:
   tg.tau = seg.t.back() - seg.t.front();
   tg.dt = tg.tau / static_cast<double>(n - 1);
   tg.k = options.k;
-  const int dims = tg.dims();
   const auto rows = static_cast<Eigen::Index>(n);
-  const Eigen::Index pd = seg.pos_dims;
 
-  // y over the padded window: positions, and the log error to the segment's final orientation.
-  // The goal is the local polynomial's value at the last sample rather than the raw sample, so
-  // that tracking noise on that one sample does not become a jump at the end of the motion; for
-  // the orientation that takes a second pass, as e is measured from the goal.
-  const auto prow = static_cast<Eigen::Index>(padded.size());
-  const Eigen::Index last_row = offset + rows - 1;
-  const auto error_to = [&](const detail::Quat& goal) {
-    Eigen::MatrixXd y(prow, dims);
-    y.leftCols(pd) = padded.position;
-    for (Eigen::Index k = 0; k < prow && seg.has_orientation; ++k) {
-      y.block<1, 3>(k, pd) =
-          detail::log_error(goal, padded.quaternion.row(k).transpose()).transpose();
-    }
-    return y;
-  };
-  detail::Quat q_goal(1, 0, 0, 0);
-  if (seg.has_orientation) q_goal = seg.quaternion.row(rows - 1).transpose();
-  LocalPolynomial poly =
-      local_polynomial(padded.t, error_to(q_goal), options.derivative_half_window);
-  if (seg.has_orientation) {
-    const Eigen::Vector3d e_end = poly.value.block<1, 3>(last_row, pd).transpose();
-    q_goal = detail::qmul(detail::exp_half(-e_end), q_goal).normalized();  // q = exp(-e/2) q_goal
-    poly = local_polynomial(padded.t, error_to(q_goal), options.derivative_half_window);
-  }
-  tg.y = error_to(q_goal).middleRows(offset, rows);
-  tg.yd = poly.first.middleRows(offset, rows);
-  tg.ydd = poly.second.middleRows(offset, rows);
-  const Eigen::RowVectorXd smoothed_end = poly.value.row(last_row);
-
-  tg.goal.assign(static_cast<std::size_t>(dims), 0.0);
-  tg.y0.resize(static_cast<std::size_t>(dims));
-  for (int d = 0; d < dims; ++d) {
-    if (d < pd) tg.goal[static_cast<std::size_t>(d)] = smoothed_end[d];
-    tg.y0[static_cast<std::size_t>(d)] = tg.y(0, d);
-  }
-  tg.goal_out.assign(tg.goal.begin(), tg.goal.begin() + pd);
-  if (seg.has_orientation) tg.goal_out.insert(tg.goal_out.end(), q_goal.data(), q_goal.data() + 4);
-
-  // a = (tau^2 ydd + D tau yd) / K - (g - y); the target forcing term is a + (g - y0) s.
-  const double damping = 2.0 * std::sqrt(options.k);
-  tg.a = (tg.tau * tg.tau * tg.ydd + damping * tg.tau * tg.yd) / options.k;
-  for (int d = 0; d < dims; ++d) {
-    tg.a.col(d).array() -= tg.goal[static_cast<std::size_t>(d)] - tg.y.col(d).array();
-  }
-  // Noise gain of f_target = (tau^2/K) ydd + (D tau/K) yd + y + const at each sample.
-  {
-    const double ca = tg.tau * tg.tau / options.k, cb = damping * tg.tau / options.k;
-    tg.weight.resize(n);
-    double quietest = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < n; ++k) {
-      const auto m = poly.stencil.row(offset + static_cast<Eigen::Index>(k));
-      const double g2 =
-          ca * ca * m[1] + cb * cb * m[0] + 1 + 2 * ca * cb * m[2] + 2 * ca * m[4] + 2 * cb * m[3];
-      tg.weight[k] = std::max(g2, 1e-300);
-      quietest = std::min(quietest, tg.weight[k]);
-    }
-    for (double& w : tg.weight) w = quietest / w;
-  }
+  const FitDerivatives fd =
+      fit_derivatives(padded, seg, offset, tg.dims(), options.derivative_half_window);
+  tg.y = fd.y.middleRows(offset, rows);
+  tg.yd = fd.poly.first.middleRows(offset, rows);
+  tg.ydd = fd.poly.second.middleRows(offset, rows);
+  set_goal(fd.y_end, fd.q_goal, tg);
+  set_forcing(fd.poly, offset, options.k, tg);
   tg.u.resize(n);
   for (std::size_t k = 0; k < n; ++k) tg.u[k] = (seg.t[k] - seg.t.front()) / tg.tau;
-
-  tg.start.position.resize(static_cast<std::size_t>(pd));
-  tg.start.velocity.resize(static_cast<std::size_t>(pd));
-  for (Eigen::Index d = 0; d < pd; ++d) {
-    tg.start.position[static_cast<std::size_t>(d)] = seg.position(0, d);
-    tg.start.velocity[static_cast<std::size_t>(d)] = tg.yd(0, d);
-  }
-  if (seg.has_orientation) {
-    for (int i = 0; i < 4; ++i)
-      tg.start.quaternion[static_cast<std::size_t>(i)] = seg.quaternion(0, i);
-    const Eigen::Vector3d e0 = tg.y.block<1, 3>(0, pd).transpose();
-    const Eigen::Vector3d ed0 = tg.yd.block<1, 3>(0, pd).transpose();
-    const Eigen::Vector3d w0 = -right_jacobian(e0) * ed0;
-    for (int i = 0; i < 3; ++i) tg.start.angular_velocity[static_cast<std::size_t>(i)] = w0[i];
-  }
+  set_start(seg, tg);
   return tg;
 }
 
@@ -274,9 +312,9 @@ void add_settle_rows(const FitTargets& tg, int n_basis, double alpha, const FitO
   }
 }
 
-}  // namespace
-
-DmpParams fit_dmp(const FitTargets& tg, int n_basis, double alpha, const FitOptions& options) {
+// A DMP with all but its weights: shape, timing, goal and bases.
+DmpParams unweighted_dmp(const FitTargets& tg, int n_basis, double alpha,
+                         const FitOptions& options) {
   DmpParams dmp;
   dmp.pos_dims = tg.pos_dims;
   dmp.has_orientation = tg.has_orientation;
@@ -286,58 +324,117 @@ DmpParams fit_dmp(const FitTargets& tg, int n_basis, double alpha, const FitOpti
   dmp.tau = tg.tau;
   dmp.goal = tg.goal_out;
   make_basis(n_basis, alpha, options.width_factor, dmp.centres, dmp.widths);
+  return dmp;
+}
 
-  const int dims = tg.dims();
-  const Eigen::Index nb = n_basis;
-  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(nb, nb);
-  // Row-major: the update for basis j touches one contiguous row of all dimensions.
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rhs =
-      Eigen::MatrixXd::Zero(nb, dims);
-  Eigen::VectorXd q(nb), r(nb);
-  std::vector<double> f(static_cast<std::size_t>(dims)), gap(static_cast<std::size_t>(dims));
-  Eigen::Index band = 0;     // the normal matrix is zero beyond this many off-diagonals
-  Eigen::Index nearest = 0;  // basis nearest to the phase (largest psi)
-  for (std::size_t d = 0; d < gap.size(); ++d) gap[d] = tg.goal[d] - tg.y0[d];
-  // One least-squares row: phase s, weight wk, target forcing f (the loop fills f).
-  const auto add_row = [&](double s, double wk) {
-    // q_i = h_i (s - c_i)^2 is unimodal in i for this basis (centres and spacings shrink
-    // together), and its minimum moves to higher i as s decreases: walk to it from the previous
-    // sample's, then widen to the bases in reach. Only those q_i are computed.
-    const auto q_at = [&](Eigen::Index i) {
-      const double ds = s - dmp.centres[static_cast<std::size_t>(i)];
-      return dmp.widths[static_cast<std::size_t>(i)] * ds * ds;
-    };
-    double q_min = q_at(nearest);
-    while (nearest + 1 < nb) {
-      const double next = q_at(nearest + 1);
-      if (next > q_min) break;
-      q_min = next;
-      ++nearest;
-    }
-    q[nearest] = q_min;
-    Eigen::Index lo = nearest, hi = nearest;
-    while (lo > 0 && (q[lo - 1] = q_at(lo - 1)) - q_min <= kFitCutoff) --lo;
-    while (hi + 1 < nb && (q[hi + 1] = q_at(hi + 1)) - q_min <= kFitCutoff) ++hi;
-    band = std::max(band, hi - lo);
-    double sum = 0;
-    for (Eigen::Index i = lo; i <= hi; ++i) {
-      const double rel = q[i] - q_min;
-      r[i] = rel <= kFitCutoff ? std::exp(-rel) : 0.0;
-      sum += r[i];
-    }
-    const double scale = s / sum;  // r_i = s psi_i / sum psi
-    for (Eigen::Index i = lo; i <= hi; ++i) r[i] *= scale;
+// The normal equations of the weighted least-squares fit of the weights, one row (one phase)
+// at a time. Each row touches only the bases within the cutoff of its phase, so the normal
+// matrix is banded and is solved as such.
+class NormalEquations {
+ public:
+  NormalEquations(const DmpParams& dmp, int dims)
+      : dmp_(dmp),
+        nb_(dmp.n_basis),
+        normal_(Eigen::MatrixXd::Zero(nb_, nb_)),
+        rhs_(Eigen::MatrixXd::Zero(nb_, dims)),
+        q_(nb_),
+        r_(nb_) {}
+
+  // One least-squares row: phase s, weight wk, target forcing f (one value per dimension).
+  void add_row(double s, double wk, const std::vector<double>& f) {
+    const auto [lo, hi] = active_bases(s);
     // weighted least squares: sum_k wk (r.w - f_k)^2
     // Rank-one update of the band, lower triangle only (mirrored before the solve); plain loops,
     // as these blocks are too small for Eigen's dynamic-size products to pay off.
     for (Eigen::Index j = lo; j <= hi; ++j) {
-      const double rj = wk * r[j];
-      double* col = normal.col(j).data();
-      for (Eigen::Index i = j; i <= hi; ++i) col[i] += r[i] * rj;
-      double* row = rhs.row(j).data();
+      const double rj = wk * r_[j];
+      double* col = normal_.col(j).data();
+      for (Eigen::Index i = j; i <= hi; ++i) col[i] += r_[i] * rj;
+      double* row = rhs_.row(j).data();
       for (std::size_t d = 0; d < f.size(); ++d) row[d] += rj * f[d];
     }
-  };
+  }
+
+  // The weights, one column per dimension, with the ridge scaled to the mean diagonal.
+  // Consumes the equations.
+  Eigen::MatrixXd solve(double ridge) {
+    normal_.triangularView<Eigen::StrictlyUpper>() = normal_.transpose();
+    const double mean_diag = normal_.trace() / static_cast<double>(nb_);
+    const double lambda = ridge * (mean_diag > 0 ? mean_diag : 1.0);
+    normal_.diagonal().array() += lambda;
+    Eigen::MatrixXd weights = rhs_;  // solved in place
+    if (!solve_banded(normal_, band_, weights)) {
+      Eigen::LLT<Eigen::MatrixXd> llt(normal_);  // the band solve failed: fall back to dense
+      weights = llt.info() == Eigen::Success ? Eigen::MatrixXd(llt.solve(rhs_))
+                                             : Eigen::MatrixXd(normal_.ldlt().solve(rhs_));
+    }
+    return weights;
+  }
+
+ private:
+  // The bases lo..hi within the cutoff of phase s, with r_i = s psi_i / sum psi in r_.
+  std::pair<Eigen::Index, Eigen::Index> active_bases(double s) {
+    // q_i = h_i (s - c_i)^2 is unimodal in i for this basis (centres and spacings shrink
+    // together), and its minimum moves to higher i as s decreases: walk to it from the previous
+    // sample's, then widen to the bases in reach. Only those q_i are computed.
+    const auto q_at = [&](Eigen::Index i) {
+      const double ds = s - dmp_.centres[static_cast<std::size_t>(i)];
+      return dmp_.widths[static_cast<std::size_t>(i)] * ds * ds;
+    };
+    double q_min = q_at(nearest_);
+    while (nearest_ + 1 < nb_) {
+      const double next = q_at(nearest_ + 1);
+      if (next > q_min) break;
+      q_min = next;
+      ++nearest_;
+    }
+    q_[nearest_] = q_min;
+    Eigen::Index lo = nearest_, hi = nearest_;
+    while (lo > 0 && (q_[lo - 1] = q_at(lo - 1)) - q_min <= kFitCutoff) --lo;
+    while (hi + 1 < nb_ && (q_[hi + 1] = q_at(hi + 1)) - q_min <= kFitCutoff) ++hi;
+    band_ = std::max(band_, hi - lo);
+    double sum = 0;
+    for (Eigen::Index i = lo; i <= hi; ++i) {
+      const double rel = q_[i] - q_min;
+      r_[i] = rel <= kFitCutoff ? std::exp(-rel) : 0.0;
+      sum += r_[i];
+    }
+    const double scale = s / sum;  // r_i = s psi_i / sum psi
+    for (Eigen::Index i = lo; i <= hi; ++i) r_[i] *= scale;
+    return {lo, hi};
+  }
+
+  const DmpParams& dmp_;  // its centres and widths
+  Eigen::Index nb_;
+  Eigen::MatrixXd normal_;
+  // Row-major: the update for basis j touches one contiguous row of all dimensions.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rhs_;
+  Eigen::VectorXd q_, r_;
+  Eigen::Index band_ = 0;     // the normal matrix is zero beyond this many off-diagonals
+  Eigen::Index nearest_ = 0;  // basis nearest to the phase (largest psi)
+};
+
+// Weights column d -> dmp.weights[d * n_basis + i], the runtime's layout.
+void store_weights(const Eigen::MatrixXd& weights, int dims, DmpParams& dmp) {
+  const Eigen::Index nb = dmp.n_basis;
+  dmp.weights.resize(static_cast<std::size_t>(dims) * static_cast<std::size_t>(nb));
+  for (int d = 0; d < dims; ++d) {
+    for (Eigen::Index i = 0; i < nb; ++i) {
+      dmp.weights[static_cast<std::size_t>(d * nb + i)] = weights(i, d);
+    }
+  }
+}
+
+}  // namespace
+
+DmpParams fit_dmp(const FitTargets& tg, int n_basis, double alpha, const FitOptions& options) {
+  DmpParams dmp = unweighted_dmp(tg, n_basis, alpha, options);
+  const int dims = tg.dims();
+  NormalEquations equations(dmp, dims);
+  std::vector<double> f(static_cast<std::size_t>(dims)), gap(static_cast<std::size_t>(dims));
+  for (std::size_t d = 0; d < gap.size(); ++d) gap[d] = tg.goal[d] - tg.y0[d];
+  // One row per sample, target forcing a + (g - y0) s; the settle rows fill f themselves.
+  const auto add_row = [&](double s, double wk) { equations.add_row(s, wk, f); };
   for (std::size_t k = 0; k < tg.samples; ++k) {
     const double s = std::exp(-alpha * tg.u[k]);
     for (std::size_t d = 0; d < f.size(); ++d) {
@@ -346,22 +443,7 @@ DmpParams fit_dmp(const FitTargets& tg, int n_basis, double alpha, const FitOpti
     add_row(s, tg.weight[k]);
   }
   add_settle_rows(tg, n_basis, alpha, options, gap, f, add_row);
-  normal.triangularView<Eigen::StrictlyUpper>() = normal.transpose();
-  const double mean_diag = normal.trace() / static_cast<double>(nb);
-  const double lambda = options.ridge * (mean_diag > 0 ? mean_diag : 1.0);
-  normal.diagonal().array() += lambda;
-  Eigen::MatrixXd weights = rhs;  // solved in place
-  if (!solve_banded(normal, band, weights)) {
-    Eigen::LLT<Eigen::MatrixXd> llt(normal);  // the band solve failed: fall back to dense
-    weights = llt.info() == Eigen::Success ? Eigen::MatrixXd(llt.solve(rhs))
-                                           : Eigen::MatrixXd(normal.ldlt().solve(rhs));
-  }
-  dmp.weights.resize(static_cast<std::size_t>(dims) * static_cast<std::size_t>(nb));
-  for (int d = 0; d < dims; ++d) {
-    for (Eigen::Index i = 0; i < nb; ++i) {
-      dmp.weights[static_cast<std::size_t>(d * nb + i)] = weights(i, d);
-    }
-  }
+  store_weights(equations.solve(options.ridge), dims, dmp);
   return dmp;
 }
 
