@@ -511,8 +511,8 @@ PoseSeries rollout(const DmpParams& dmp, const StartState& start, double dt, std
       rt::dmp_start(state, dims.data(), static_cast<std::uint8_t>(dims.size()), rdmp.spec,
                     rdmp.params.data(), rstart, static_cast<rt::real>(dt / substeps));
   if (err != rt::DmpError::Ok) {
-    throw std::runtime_error("rollout: the runtime rejected the DMP (dmp_start error " +
-                             std::to_string(static_cast<int>(err)) + ")");
+    throw std::runtime_error(std::string("rollout: the runtime rejected the DMP (dmp_start: ") +
+                             rt::to_string(err) + ")");
   }
 
   PoseSeries out;
