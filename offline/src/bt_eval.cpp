@@ -47,54 +47,33 @@ std::size_t BtEvaluator::add(const BtNode& n, const std::vector<std::string>& fe
   return id;
 }
 
-Status BtEvaluator::tick(std::size_t i, const double* x, std::size_t& action) const {
+Status BtEvaluator::tick(std::size_t i, const double* x, Requests& live) const {
   const Flat& n = flat_[i];
   const std::size_t* kids = children_.data() + n.first_child;
   switch (n.kind) {
-    case BtKind::Condition: {
-      const double v = x[n.feature];
-      bool ok = false;
-      if (n.op == CompareOp::IsTrue) {
-        ok = v > 0.5;
-      }
-      if (n.op == CompareOp::LessEq) {
-        ok = v <= n.threshold;
-      }
-      if (n.op == CompareOp::Greater) {
-        ok = v > n.threshold;
-      }
-      return ok ? Status::Success : Status::Failure;
-    }
+    case BtKind::Condition:
+      return condition(n, x[n.feature]) ? Status::Success : Status::Failure;
     case BtKind::Action:
-      if (action == kNoAction) {
-        action = n.action;
-      }
+      live.push_back(n.action);  // a fresh Action requests the slot and runs
       return Status::Running;
     case BtKind::Inverter: {
-      const Status s = tick(kids[0], x, action);
-      if (s == Status::Running) {
-        return s;
-      }
+      const Status s = tick(kids[0], x, live);
+      if (s == Status::Running) return s;
       return s == Status::Success ? Status::Failure : Status::Success;
     }
-    case BtKind::RetryUntilSuccessful:
+    case BtKind::RetryUntilSuccessful: {
+      // A failed first attempt: the next attempt is the next tick's, unless it was the last.
+      const Status s = tick(kids[0], x, live);
+      return s == Status::Failure && n.arg > 1 ? Status::Running : s;
+    }
     case BtKind::Timeout:
-      return tick(kids[0], x, action);
-    case BtKind::Parallel: {
-      std::size_t ok = 0;
-      std::size_t failed = 0;
-      for (std::size_t k = 0; k < n.child_count; ++k) {
-        const Status s = tick(kids[k], x, action);
-        ok += s == Status::Success ? 1 : 0;
-        failed += s == Status::Failure ? 1 : 0;
-      }
-      if (ok >= n.arg) {
-        return Status::Success;
-      }
-      if (failed + n.arg > n.child_count) {
-        return Status::Failure;
-      }
-      return Status::Running;
+      return tick(kids[0], x, live);
+    case BtKind::Parallel:
+      return parallel(n, kids, x, live);
+    case BtKind::SequenceWithMemory: {
+      // A first child that succeeds yields the tick when more children follow.
+      const Status s = tick(kids[0], x, live);
+      return s == Status::Success && n.child_count > 1 ? Status::Running : s;
     }
     default:
       break;
@@ -103,7 +82,7 @@ Status BtEvaluator::tick(std::size_t i, const double* x, std::size_t& action) co
   // not fail.
   const Status go_on = is_sequence(n.kind) ? Status::Success : Status::Failure;
   for (std::size_t k = 0; k < n.child_count; ++k) {
-    const Status s = tick(kids[k], x, action);
+    const Status s = tick(kids[k], x, live);
     if (s != go_on) {
       return s;
     }
@@ -111,12 +90,45 @@ Status BtEvaluator::tick(std::size_t i, const double* x, std::size_t& action) co
   return go_on;
 }
 
+bool BtEvaluator::condition(const Flat& n, double v) {
+  switch (n.op) {
+    case CompareOp::IsTrue:
+      return v > 0.5;
+    case CompareOp::LessEq:
+      return v <= n.threshold;
+    case CompareOp::Greater:
+      return v > n.threshold;
+  }
+  return false;
+}
+
+// Children in order until the outcome is decided: Success once M succeeded, Failure once more
+// than N - M failed; then the Actions its children started are halted (their requests
+// withdrawn), as the runtime resets a Parallel's children when it completes.
+Status BtEvaluator::parallel(const Flat& n, const std::size_t* kids, const double* x,
+                             Requests& live) const {
+  const std::size_t before = live.size();
+  std::size_t ok = 0;
+  std::size_t failed = 0;
+  for (std::size_t k = 0; k < n.child_count; ++k) {
+    const Status s = tick(kids[k], x, live);
+    ok += s == Status::Success ? 1 : 0;
+    failed += s == Status::Failure ? 1 : 0;
+    if (ok >= n.arg || failed + n.arg > n.child_count) {
+      live.resize(before);
+      return ok >= n.arg ? Status::Success : Status::Failure;
+    }
+  }
+  return Status::Running;
+}
+
 Selection BtEvaluator::evaluate(const double* x) const {
-  std::size_t action = kNoAction;
+  Requests live;
   Selection s;
-  s.status = tick(0, x, action);
-  if (s.status == Status::Running && action != kNoAction) {
-    s.action = actions_[action];
+  s.status = tick(0, x, live);
+  // The slot goes to the latest request still live at the end of the tick (rt::tick's commit).
+  if (s.status == Status::Running && !live.empty()) {
+    s.action = actions_[live.back()];
   }
   return s;
 }

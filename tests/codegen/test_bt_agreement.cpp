@@ -1,13 +1,14 @@
 // Property: the learner's one-tick evaluator (learn::BtEvaluator, offline/src/bt_eval.cpp) and
 // the runtime (rt::tick on the tables gen::flatten makes) agree, from a fresh tree, on the root
-// status and on the action that gets the motion slot - over random trees of the node kinds the
-// learner emits and random states. Where they cannot agree (Parallel, SequenceWithMemory, a
-// Retry of several attempts) an example shows the difference, with values worked out by hand.
+// status and on the action that gets the motion slot - over random trees of every node kind and
+// random states; and, for the kinds whose fresh tick has a twist (SequenceWithMemory, a Retry of
+// several attempts, Parallel), on examples with values worked out by hand.
 #include <random>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
+#include "btdmp/gen/bt_export.hpp"
 #include "btdmp/gen/tables.hpp"
 #include "btdmp/learn/bt_eval.hpp"
 #include "btdmp/rt/bt.hpp"
@@ -29,8 +30,8 @@ std::string action_id(int a) {
   return id;
 }
 
-// Learned-tree kinds: reactive and plain sequences/fallbacks, Inverter, and the decorators a
-// fresh tick passes through (Timeout, a one-attempt Retry).
+// Every kind: reactive and plain sequences/fallbacks, SequenceWithMemory, Parallel(M of N) with
+// any M, Inverter, Timeout and RetryUntilSuccessful with 1-3 attempts.
 BtNode random_tree(std::mt19937& rng, int depth, int& budget) {
   std::uniform_int_distribution<int> pick(0, 99);
   --budget;
@@ -42,19 +43,34 @@ BtNode random_tree(std::mt19937& rng, int depth, int& budget) {
     }
     return test::act(action_id(pick(rng) % 4));
   }
-  const int r = pick(rng) % 7;
-  if (r >= 4) {
+  const int r = pick(rng) % 9;
+  if (r >= 6) {
     const BtKind decorators[] = {BtKind::Inverter, BtKind::Timeout, BtKind::RetryUntilSuccessful};
-    const std::uint32_t args[] = {0, 100, 1};
-    return test::inner(decorators[r - 4], {random_tree(rng, depth + 1, budget)}, args[r - 4]);
+    const std::uint32_t args[] = {0, 100, 1 + static_cast<std::uint32_t>(pick(rng) % 3)};
+    return test::inner(decorators[r - 6], {random_tree(rng, depth + 1, budget)}, args[r - 6]);
   }
-  const BtKind kinds[] = {BtKind::Sequence, BtKind::Fallback, BtKind::ReactiveSequence,
-                          BtKind::ReactiveFallback};
+  const BtKind kinds[] = {BtKind::Sequence,           BtKind::Fallback,
+                          BtKind::ReactiveSequence,   BtKind::ReactiveFallback,
+                          BtKind::SequenceWithMemory, BtKind::Parallel};
   std::vector<BtNode> children;
   const int n = 1 + pick(rng) % 4;
   for (int i = 0; i < n && budget > 0; ++i) children.push_back(random_tree(rng, depth + 1, budget));
   if (children.empty()) children.push_back(test::act("A0"));
-  return test::inner(kinds[r], std::move(children));
+  const auto count = static_cast<std::uint32_t>(children.size());
+  const std::uint32_t threshold = 1 + static_cast<std::uint32_t>(pick(rng)) % count;  // M of N
+  return test::inner(kinds[r], std::move(children), kinds[r] == BtKind::Parallel ? threshold : 0);
+}
+
+// Holds a node whose fresh tick is more than its children's results in order.
+bool has_twist(const BtNode& n) {
+  if (n.kind == BtKind::Parallel || n.kind == BtKind::SequenceWithMemory ||
+      (n.kind == BtKind::RetryUntilSuccessful && n.arg > 1)) {
+    return true;
+  }
+  for (const BtNode& c : n.children) {
+    if (has_twist(c)) return true;
+  }
+  return false;
 }
 
 learn::LearnedModel model_of(BtNode tree) {
@@ -99,21 +115,25 @@ Outcome learner_tick(const learn::LearnedModel& m, const double* x) {
 
 }  // namespace
 
-TEST_CASE("bt agreement: the learner's evaluator and rt::tick agree on learned-kind trees",
+TEST_CASE("bt agreement: the learner's evaluator and rt::tick agree on trees of every kind",
           "[bt_agreement]") {
   std::mt19937 rng(11u);
   std::uniform_int_distribution<int> grid(0, 4);
   int running = 0;
-  for (int trial = 0; trial < 400; ++trial) {
+  int twisted = 0;  // trees holding a kind whose fresh tick has a twist
+  for (int trial = 0; trial < 600; ++trial) {
     int budget = 24;
     const learn::LearnedModel m = model_of(random_tree(rng, 1, budget));
     const gen::Tables tables = gen::flatten(m);
+    const std::string text = learn::render_text(*m.bt);
+    twisted += has_twist(*m.bt);
     for (int s = 0; s < 20; ++s) {
       double x[4];
       for (double& v : x) v = 0.25 * grid(rng);
       const Outcome want = learner_tick(m, x);
       const Outcome got = runtime_tick(tables, x);
       INFO("trial " << trial << " state " << x[0] << ' ' << x[1] << ' ' << x[2] << ' ' << x[3]);
+      INFO(text);
       INFO("learner " << rt::to_string(want.status) << " '" << want.action << "', runtime "
                       << rt::to_string(got.status) << " '" << got.action << "'");
       REQUIRE(got == want);
@@ -121,28 +141,45 @@ TEST_CASE("bt agreement: the learner's evaluator and rt::tick agree on learned-k
     }
   }
   CHECK(running > 1000);  // most comparisons select an action, not just a status
+  CHECK(twisted > 200);   // and many trees hold the kinds below
 }
 
-// The kinds the learner does not emit, where one fresh tick differs (docs/bt-semantics.md).
-TEST_CASE("bt agreement: where a fresh tick differs from the learner's evaluator",
+// The kinds whose fresh tick has a twist (docs/bt-semantics.md), with the runtime's answer
+// worked out by hand; the evaluator must give the same.
+TEST_CASE("bt agreement: the fresh-tick twists of SequenceWithMemory, Retry and Parallel",
           "[bt_agreement]") {
   const double x[4] = {1, 0, 0, 0};  // f0 true, f1 false
-  SECTION("SequenceWithMemory yields after a condition that succeeded") {
-    const learn::LearnedModel m = model_of(test::inner(
-        BtKind::SequenceWithMemory, {test::cond("f0", CompareOp::IsTrue), test::act("A1")}));
-    CHECK(learner_tick(m, x) == Outcome{rt::Status::Running, "A1"});
-    CHECK(runtime_tick(gen::flatten(m), x) == Outcome{rt::Status::Running, ""});
+  const auto both = [&](const learn::LearnedModel& m, const Outcome& want) {
+    CHECK(learner_tick(m, x) == want);
+    CHECK(runtime_tick(gen::flatten(m), x) == want);
+  };
+  SECTION("SequenceWithMemory yields after a condition that succeeded: nothing started yet") {
+    both(model_of(test::inner(BtKind::SequenceWithMemory,
+                              {test::cond("f0", CompareOp::IsTrue), test::act("A1")})),
+         Outcome{rt::Status::Running, ""});
   }
   SECTION("a Retry of 2 attempts over a failing condition retries on the next tick") {
-    const learn::LearnedModel m = model_of(
-        test::inner(BtKind::RetryUntilSuccessful, {test::cond("f1", CompareOp::IsTrue)}, 2));
-    CHECK(learner_tick(m, x) == Outcome{rt::Status::Failure, ""});
-    CHECK(runtime_tick(gen::flatten(m), x) == Outcome{rt::Status::Running, ""});
+    both(model_of(
+             test::inner(BtKind::RetryUntilSuccessful, {test::cond("f1", CompareOp::IsTrue)}, 2)),
+         Outcome{rt::Status::Running, ""});
   }
-  SECTION("Parallel: the runtime stops once decided and the later live request owns the slot") {
-    const learn::LearnedModel m =
-        model_of(test::inner(BtKind::Parallel, {test::act("A1"), test::act("A2")}, 2));
-    CHECK(learner_tick(m, x) == Outcome{rt::Status::Running, "A1"});
-    CHECK(runtime_tick(gen::flatten(m), x) == Outcome{rt::Status::Running, "A2"});
+  SECTION("a Retry of 1 attempt over a failing condition fails") {
+    both(model_of(
+             test::inner(BtKind::RetryUntilSuccessful, {test::cond("f1", CompareOp::IsTrue)}, 1)),
+         Outcome{rt::Status::Failure, ""});
+  }
+  SECTION("Parallel undecided: both Actions run and the later request owns the slot") {
+    both(model_of(test::inner(BtKind::Parallel, {test::act("A1"), test::act("A2")}, 2)),
+         Outcome{rt::Status::Running, "A2"});
+  }
+  SECTION("Parallel decided by its second child halts the Action its first started") {
+    both(model_of(test::inner(BtKind::Parallel,
+                              {test::act("A1"), test::cond("f0", CompareOp::IsTrue)}, 1)),
+         Outcome{rt::Status::Success, ""});
+  }
+  SECTION("Parallel that cannot reach M fails as soon as it knows, before its last child") {
+    both(model_of(test::inner(BtKind::Parallel,
+                              {test::cond("f1", CompareOp::IsTrue), test::act("A2")}, 2)),
+         Outcome{rt::Status::Failure, ""});
   }
 }

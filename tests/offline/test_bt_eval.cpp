@@ -63,7 +63,11 @@ TEST_CASE("decorators", "[bt_eval]") {
   CHECK(run(inv, 1, 0).status == Status::Failure);
   CHECK(run(inv, 0, 0).status == Status::Success);
   CHECK(run(with(BtKind::Inverter, {act("A")}), 0, 0).status == Status::Running);
-  CHECK(run(with(BtKind::RetryUntilSuccessful, {cond("p")}, 3), 0, 0).status == Status::Failure);
+  // A failed attempt with attempts left: the next one is the next tick's (rt::tick's Retry).
+  CHECK(run(with(BtKind::RetryUntilSuccessful, {cond("p")}, 3), 0, 0).status == Status::Running);
+  CHECK(run(with(BtKind::RetryUntilSuccessful, {cond("p")}, 3), 0, 0).action.empty());
+  CHECK(run(with(BtKind::RetryUntilSuccessful, {cond("p")}, 1), 0, 0).status == Status::Failure);
+  CHECK(run(with(BtKind::RetryUntilSuccessful, {cond("p")}, 3), 1, 0).status == Status::Success);
   CHECK(run(with(BtKind::Timeout, {act("A")}, 100), 0, 0).action == "A");
 }
 

@@ -1,17 +1,23 @@
 // What a behaviour tree does in one static state: tick it once from the root with the feature
-// vector fixed, and see which action it runs. This is the runtime's semantics (Colledanchise &
-// Ögren, BehaviorTree.CPP v4) reduced to a single tick from a fresh tree:
+// vector fixed, and see which action it runs. This is rt::tick from a fresh tree (every node
+// Idle), the runtime's semantics (docs/bt-semantics.md), in a form fast enough for the learner:
 //   Condition  Success when the comparison holds, else Failure
-//   Action     Running (it starts playing); the first Action ticked is the selected one
-//   Sequence (all variants)  children in order: the first Failure or Running is the result;
+//   Action     Running: it requests the motion slot and starts playing
+//   Sequence, ReactiveSequence  children in order: the first Failure or Running is the result;
 //              Success when every child succeeds
-//   Fallback (all variants)  children in order: the first Success or Running is the result;
+//   SequenceWithMemory  its first child's result, except that a Success with more children to
+//              come yields the tick (Running; the next child starts on the next tick)
+//   Fallback, ReactiveFallback  children in order: the first Success or Running is the result;
 //              Failure when every child fails
-//   Parallel(M of N)  ticks every child: Success when >= M succeed, Failure when more than N - M
-//              fail, Running otherwise; the selected action is the first one ticked
-//   Inverter   swaps Success and Failure; RetryUntilSuccessful and Timeout pass the child's
-//              result through (on a static state a retry sees the same result again)
-// Success without an action means "nothing to do": the goal check held.
+//   Parallel(M of N)  children in order until decided: Success once M succeeded, Failure once
+//              more than N - M failed (and the Actions its children started are halted);
+//              Running when undecided after all N
+//   Inverter   swaps Success and Failure; Timeout passes its child's result through (a fresh
+//              tick is within any deadline); RetryUntilSuccessful(n) too, except that a failure
+//              with attempts left is Running (the next attempt is the next tick's)
+// The selected action is the one that holds the slot after the tick: the latest Action started
+// and not halted again. Success without an action means "nothing to do": the goal check held.
+// tests/codegen/test_bt_agreement.cpp checks it against rt::tick on random trees of every kind.
 #pragma once
 
 #include <cstddef>
@@ -54,8 +60,12 @@ class BtEvaluator {
     std::size_t child_count;
     std::size_t action;  // index into actions_
   };
+  // The Actions started in this tick and not halted again, in the order they started.
+  using Requests = std::vector<std::size_t>;
   std::size_t add(const BtNode& n, const std::vector<std::string>& features);
-  Status tick(std::size_t i, const double* x, std::size_t& action) const;
+  Status tick(std::size_t i, const double* x, Requests& live) const;
+  Status parallel(const Flat& n, const std::size_t* kids, const double* x, Requests& live) const;
+  static bool condition(const Flat& n, double v);
 
   std::vector<Flat> flat_;
   std::vector<std::size_t> children_;  // child indices, contiguous per node
