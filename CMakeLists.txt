@@ -70,8 +70,9 @@ if(BTDMP_BUILD_TESTS AND PROJECT_IS_TOP_LEVEL)
   enable_testing()
 endif()
 add_subdirectory(runtime)
-# A consumer's ALL builds what it links: the reference model and the host programs only on demand.
-if(PROJECT_IS_TOP_LEVEL)
+# A consumer's ALL builds what it links: the reference model and the host programs only on demand
+# (or with btdmp's tests, which run them).
+if(PROJECT_IS_TOP_LEVEL OR BTDMP_BUILD_TESTS)
   add_subdirectory(targets)
 else()
   add_subdirectory(targets EXCLUDE_FROM_ALL)
