@@ -1,4 +1,4 @@
-// An independent reference for the DMP formulation of DESIGN.md: RK4 on the continuous system
+// An independent reference for the DMP formulation of docs/dmp.md: RK4 on the continuous system
 // with every basis evaluated (no truncation), written from the equations, not from the learner or
 // the runtime. Used to generate trajectories of known DMPs.
 #pragma once

@@ -1,5 +1,6 @@
 // The scripted teacher: success over 100 seeds per scenario (the bar is 99), determinism,
-// the condition sequence each scenario must show by its design, and the CSV format of DESIGN.md.
+// the condition sequence each scenario must show by its design, and the CSV format of
+// docs/plant.md.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -145,7 +146,7 @@ TEST_CASE("timing varies by at most 10 % and the frames come at the camera rate"
   CHECK(longest > shortest);
 }
 
-TEST_CASE("the CSV has the header of DESIGN.md and one row per frame") {
+TEST_CASE("the CSV has the header of docs/plant.md and one row per frame") {
   const Demo d = run_teacher(Scenario::O3, with_seed(2));
   const std::string csv = demo_csv(d, all_features());
   std::stringstream in(csv);

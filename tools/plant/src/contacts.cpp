@@ -11,7 +11,7 @@ namespace btdmp::plant {
 namespace {
 
 constexpr int kMaxContacts = 8;
-constexpr double kRolling = 0.0015;         // m, rolling friction (plant-facts.md)
+constexpr double kRolling = 0.0015;  // m, rolling friction (docs/plant.md, "Contacts and world")
 constexpr double kRollingMinNormalZ = 0.5;  // cos 60 deg: rolling only on floor-like contacts
 constexpr double kSoftErp = 0.2;
 constexpr double kSoftCfm = 1e-4;

@@ -1,4 +1,4 @@
-// Fitting one DMP to one trajectory segment, in exactly the runtime's formulation (DESIGN.md,
+// Fitting one DMP to one trajectory segment, in exactly the runtime's formulation (docs/dmp.md,
 // runtime/include/btdmp/rt/dmp.hpp), and rolling it out with the runtime's own integrator:
 //
 //   tau dz/dt = K (g - y) - D z - K (g - y0) s + K f(s),   tau dy/dt = z,   D = 2 sqrt(K)

@@ -1,4 +1,4 @@
-// Discrete DMP integrator (DESIGN.md formulation): position in any number of dimensions plus an
+// Discrete DMP integrator (docs/dmp.md formulation): position in any number of dimensions plus an
 // optional unit-quaternion orientation on the log error to the goal, sharing one phase.
 // The method (exact discrete transition of the linear part, first-order hold on the forcing term,
 // bases evaluated only within reach of the phase) is documented in docs/dmp.md.

@@ -33,7 +33,7 @@ struct ActionSpec {
   std::uint16_t count;
 };
 
-// One discrete DMP (DESIGN.md): pos_dims position dimensions plus, when has_orientation, a
+// One discrete DMP (docs/dmp.md): pos_dims position dimensions plus, when has_orientation, a
 // unit-quaternion orientation on the log error to the goal, all driven by one phase.
 // Offsets index Model::params:
 //   goal_offset:   pos_dims goal positions, then (if has_orientation) qw, qx, qy, qz

@@ -90,7 +90,8 @@ Demo run_teacher(Scenario s, const TeacherConfig& config);
 // for a simulator to judge its trials the same way.
 std::string ball_outcome(const Plant& plant, const Box& target);
 
-// The demonstration as CSV (DESIGN.md): header t,x,y,z,qw,qx,qy,qz,<columns>; features as 0/1.
+// The demonstration as CSV (docs/plant.md, "Demonstration CSV"): header
+// t,x,y,z,qw,qx,qy,qz,<columns>; features as 0/1.
 std::string demo_csv(const Demo& demo, const std::vector<Feature>& columns);
 std::vector<Feature> all_features();
 // Parses "S0,S1,OBS" into features; nullopt on an unknown name.
