@@ -52,7 +52,8 @@ Status BtEvaluator::tick(std::size_t i, const double* x, Requests& live) const {
   const std::size_t* kids = children_.data() + n.first_child;
   switch (n.kind) {
     case BtKind::Condition:
-      return condition(n, x[n.feature]) ? Status::Success : Status::Failure;
+      return rt::condition_holds(n.op, x[n.feature], n.threshold) ? Status::Success
+                                                                  : Status::Failure;
     case BtKind::Action:
       live.push_back(n.action);  // a fresh Action requests the slot and runs
       return Status::Running;
@@ -88,18 +89,6 @@ Status BtEvaluator::tick(std::size_t i, const double* x, Requests& live) const {
     }
   }
   return go_on;
-}
-
-bool BtEvaluator::condition(const Flat& n, double v) {
-  switch (n.op) {
-    case CompareOp::IsTrue:
-      return v > 0.5;
-    case CompareOp::LessEq:
-      return v <= n.threshold;
-    case CompareOp::Greater:
-      return v > n.threshold;
-  }
-  return false;
 }
 
 // Children in order until the outcome is decided: Success once M succeeded, Failure once more

@@ -379,20 +379,8 @@ class Executor {
 
   Status condition(const Node& n) const {
     const ConditionSpec& c = conditions_[n.arg];
-    const real v = features_[c.feature];
-    bool holds = false;  // NaN compares false everywhere: every condition on it fails
-    switch (c.op) {
-      case CompareOp::IsTrue:
-        holds = v > real(0.5);
-        break;
-      case CompareOp::LessEq:
-        holds = v <= c.threshold;
-        break;
-      case CompareOp::Greater:
-        holds = v > c.threshold;
-        break;
-    }
-    return holds ? Status::Success : Status::Failure;
+    return condition_holds(c.op, features_[c.feature], c.threshold) ? Status::Success
+                                                                    : Status::Failure;
   }
 
   // The motion-slot protocol (docs/bt-semantics.md): counter = request_seq of this activation.

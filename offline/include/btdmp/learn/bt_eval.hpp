@@ -65,7 +65,6 @@ class BtEvaluator {
   std::size_t add(const BtNode& n, const std::vector<std::string>& features);
   Status tick(std::size_t i, const double* x, Requests& live) const;
   Status parallel(const Flat& n, const std::size_t* kids, const double* x, Requests& live) const;
-  static bool condition(const Flat& n, double v);
 
   std::vector<Flat> flat_;
   std::vector<std::size_t> children_;  // child indices, contiguous per node

@@ -29,6 +29,22 @@ enum class CompareOp : std::uint8_t {
 };
 inline constexpr std::uint8_t kCompareOpCount = 3;
 
+// Whether a Condition comparing feature value v holds: the one definition of the compare ops,
+// for the runtime's tick and the learner's evaluator alike. NaN compares false everywhere, so
+// every condition on a NaN fails. The threshold by reference: an IsTrue does not load it.
+template <class T>
+constexpr bool condition_holds(CompareOp op, T v, const T& threshold) {
+  switch (op) {
+    case CompareOp::IsTrue:
+      return v > T(0.5);
+    case CompareOp::LessEq:
+      return v <= threshold;
+    case CompareOp::Greater:
+      return v > threshold;
+  }
+  return false;
+}
+
 enum class Status : std::uint8_t { Idle, Running, Success, Failure };
 
 // How many children a kind takes.
